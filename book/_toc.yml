@@ -1,0 +1,20 @@
+format: jb-book
+root: book/intro
+parts:
+  - caption: Background
+    numbered: true
+    chapters:
+      - file: book/chapters/background/mdp
+      - file: notebooks/background/mdp_experiments
+  - caption: "Part I: Proto-value functions (thesis 000)"
+    chapters:
+      - file: book/chapters/pvf/index
+  - caption: "Part II: Map-less navigation with DDPG (thesis 001)"
+    chapters:
+      - file: book/chapters/navigation/index
+  - caption: "Part III: Batch RL for highway driving (thesis 002)"
+    chapters:
+      - file: book/chapters/highway/index
+  - caption: Back matter
+    chapters:
+      - file: book/bibliography

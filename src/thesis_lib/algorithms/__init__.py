@@ -1,0 +1,1 @@
+"""Reinforcement-learning algorithms, one concept per module (see each module's docstring)."""

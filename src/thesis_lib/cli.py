@@ -1,0 +1,49 @@
+"""Command line: ``python -m thesis_lib {list, reproduce, claims}``.
+
+- ``list``: every registered figure id with the notebook that shows it;
+- ``reproduce ID [--profile P] [--out DIR]``: regenerate one figure as PNG (and its data as JSON);
+- ``claims [--part PART] [--profile P] [--json]``: print the claims ledger.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from thesis_lib import registry
+from thesis_lib.profiles import PROFILES
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m thesis_lib", description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    commands.add_parser("list", help="list every registered figure id and its notebook")
+    reproduce = commands.add_parser("reproduce", help="regenerate one figure as PNG and JSON")
+    reproduce.add_argument("id", help="a figure id, e.g. background/vi-vs-pi (see `list`)")
+    reproduce.add_argument("--profile", help=f"one of {', '.join(PROFILES)} (default: $THESIS_PROFILE or book)")
+    reproduce.add_argument("--out", default=".", help="output directory (default: current)")
+    claims = commands.add_parser("claims", help="print the claims ledger")
+    claims.add_argument("--part", help="only this part's claims (e.g. background)")
+    claims.add_argument("--profile", help=f"one of {', '.join(PROFILES)}")
+    claims.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "list":
+            registry.load()
+            width = max(len(i) for i in registry.FIGURES)
+            for id, spec in sorted(registry.FIGURES.items()):
+                print(f"{id.ljust(width)}  {spec.notebook}  {spec.title}")
+        elif args.command == "reproduce":
+            png, data = registry.reproduce(args.id, profile=args.profile, out_dir=args.out)
+            print(f"wrote {png}\nwrote {data}")
+        else:
+            ledger = registry.ledger(args.part, profile=args.profile)
+            print(ledger.to_json() if args.json else ledger.to_text())
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    return 0

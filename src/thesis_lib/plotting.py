@@ -1,0 +1,133 @@
+"""One matplotlib style for the whole book, and the functions that draw each figure from its data.
+
+Every figure function takes the plain data an experiment returned and gives back a
+``matplotlib.figure.Figure``; curves over seeds are drawn as the mean with a 95% bootstrap band.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import matplotlib as mpl
+import matplotlib.pyplot as plt
+import numpy as np
+
+from thesis_lib.stats import mean_ci
+
+STYLE: dict[str, Any] = {
+    "figure.figsize": (7.0, 4.0),
+    "figure.dpi": 110,
+    "figure.constrained_layout.use": True,
+    "savefig.bbox": "tight",
+    "font.size": 10,
+    "axes.titlesize": 11,
+    "axes.labelsize": 10,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "legend.frameon": False,
+    "lines.linewidth": 1.8,
+    "image.cmap": "viridis",
+    "axes.prop_cycle": mpl.cycler(
+        color=["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"]
+    ),
+}
+
+
+def use_style() -> None:
+    """Apply the book's style to every later figure."""
+    mpl.rcParams.update(STYLE)
+
+
+def band(ax: plt.Axes, x: np.ndarray, samples: np.ndarray, *, label: str, **line_kwargs: Any) -> None:
+    """Plot the mean of ``samples`` (seeds x points) against ``x`` with its 95% bootstrap band."""
+    mean, low, high = mean_ci(samples)
+    (line,) = ax.plot(x, mean, label=label, **line_kwargs)
+    ax.fill_between(x, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
+
+
+def plot_dp_convergence(data: Any) -> plt.Figure:
+    """Max-norm error of value iteration (left, with the ``gamma^k`` contraction envelope) and of
+    policy iteration (right) against iterations, one line per random MDP. An exact zero, which
+    policy iteration reaches, is drawn at the floor of the axis."""
+    use_style()
+    fig, (ax_vi, ax_pi) = plt.subplots(1, 2, figsize=(10, 4), sharey=True,
+                                       gridspec_kw={"width_ratios": [2, 1]})
+    floor = 1e-15
+    for vi, pi in zip(data.vi_error, data.pi_error):
+        ax_vi.semilogy(np.maximum(vi, floor), color="C0", alpha=0.4, lw=1)
+        ax_pi.semilogy(np.maximum(pi, floor), color="C1", alpha=0.6, lw=1, marker="o", ms=3)
+    sweeps = np.arange(data.vi_error.shape[1])
+    ax_vi.semilogy(sweeps, np.nanmax(data.vi_error[:, 0]) * data.config.gamma**sweeps, "k--", lw=1,
+                   label=r"$\gamma^k \max \|V_0 - V^*\|_\infty$")
+    ax_vi.set_ylim(floor / 3, None)
+    ax_vi.set_xlabel("sweeps of $T^*$")
+    ax_vi.set_ylabel(r"$\|V_k - V^*\|_\infty$")
+    ax_vi.set_title("value iteration (Algorithm 1)")
+    ax_vi.legend()
+    ax_pi.set_xlabel("improvement steps")
+    ax_pi.set_title("policy iteration (Algorithm 2)")
+    ax_pi.xaxis.set_major_locator(mpl.ticker.MaxNLocator(integer=True))
+    fig.suptitle(f"{len(data.vi_error)} random MDPs, |S| = {data.config.n_states}, "
+                 f"|A| = {data.config.n_actions}, γ = {data.config.gamma}; "
+                 f"errors below {floor:g} (exact zeros) drawn at {floor:g}")
+    return fig
+
+
+def plot_td_curves(data: Any) -> plt.Figure:
+    """Learning curves of SARSA and Q-learning: value error and policy loss against episodes."""
+    use_style()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for label in data.value_error:
+        style = {"linestyle": "-" if label.endswith(" 1/k") else "--"}
+        band(axes[0], data.episodes, data.value_error[label], label=label, **style)
+        band(axes[1], data.episodes, data.policy_loss[label], label=label, **style)
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel(r"$\|\max_a Q_k(\cdot, a) - V^*\|_\infty$")
+    axes[1].set_yscale("symlog", linthresh=1e-2)
+    axes[1].set_ylabel(r"$\mu^\top (V^* - V^{\pi_k})$, $\pi_k$ greedy in $Q_k$")
+    for ax in axes:
+        ax.set_xlabel("episode")
+    axes[0].legend()
+    fig.suptitle(f"Mean over {data.n_seeds} seeds with 95% bootstrap bands")
+    return fig
+
+
+_ARROWS = {0: (0, -0.35), 1: (0.35, 0), 2: (0, 0.35), 3: (-0.35, 0)}  # up, right, down, left (x, y)
+
+
+def _draw_policy(ax: plt.Axes, data: Any, policy: np.ndarray, title: str) -> None:
+    rows, cols = len(data.layout), len(data.layout[0])
+    grid = np.full((rows, cols), np.nan)
+    grid[data.cells[:, 0], data.cells[:, 1]] = data.v_star
+    image = ax.imshow(grid, cmap="viridis")
+    walls = np.array([[ch == "#" for ch in row] for row in data.layout], dtype=float)
+    ax.imshow(np.where(walls == 1, 1.0, np.nan), cmap="Greys", vmin=0, vmax=1.2)
+    for state, (r, c) in enumerate(data.cells):
+        if data.layout[r][c] == "G":
+            ax.text(c, r, "G", ha="center", va="center", color="white", fontweight="bold")
+            continue
+        dx, dy = _ARROWS[int(policy[state])]
+        wrong = policy[state] != data.optimal_policy[state]
+        ax.arrow(c - dx / 2, r - dy / 2, dx, dy, head_width=0.18, length_includes_head=True,
+                 color="#D55E00" if wrong else "white")
+    ax.set_title(title)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.grid(False)
+    return image
+
+
+def plot_greedy_policies(data: Any) -> plt.Figure:
+    """``V*`` as a heat map with the optimal policy, and the final greedy policies of seed 0 (arrows
+    that differ from an optimal action in orange)."""
+    use_style()
+    panels = [("optimal (policy iteration)", data.optimal_policy)] + [
+        (label, policy) for label, policy in data.final_policy.items()
+    ]
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.0 * len(panels), 3.4))
+    for ax, (title, policy) in zip(axes, panels):
+        image = _draw_policy(ax, data, policy, title)
+    fig.colorbar(image, ax=axes, shrink=0.8, label="$V^*(s)$")
+    return fig

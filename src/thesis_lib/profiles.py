@@ -1,0 +1,75 @@
+"""Run profiles: one name, read from ``THESIS_PROFILE``, sets every budget of every experiment.
+
+- ``smoke``: every code path runs; the whole book executes in a few minutes on 2 cores (CI uses it).
+- ``book`` (default): the budgets the rendered book is built with, faithful to each thesis's protocol
+  and sized so that a cold build finishes on a 2-core laptop.
+- ``thesis``: the thesis's own scale where it differs (hours).
+
+Experiments ask for their budget with :func:`budget`, e.g. ``budget("background")["td_episodes"]``.
+A Part adds its own entry to :data:`BUDGETS`, with a value for each of the three profiles.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from types import MappingProxyType
+
+ENV_VAR = "THESIS_PROFILE"
+DEFAULT_PROFILE = "book"
+PROFILES: tuple[str, ...] = ("smoke", "book", "thesis")
+
+DESCRIPTIONS: Mapping[str, str] = MappingProxyType(
+    {
+        "smoke": "every code path runs on tiny budgets (CI)",
+        "book": "the budgets the rendered book is built with (2-core laptop)",
+        "thesis": "the thesis's own scale where it differs (hours)",
+    }
+)
+
+# experiment -> profile -> budget. Every experiment must define all three profiles.
+BUDGETS: Mapping[str, Mapping[str, Mapping[str, int]]] = MappingProxyType(
+    {
+        "background": MappingProxyType(
+            {
+                # random MDPs for VI vs PI (thesis 002 Theorem 1), and the grid world of the
+                # SARSA / Q-learning curves (Algorithms 3 and 4).
+                "smoke": MappingProxyType(
+                    {"random_mdps": 3, "td_seeds": 3, "td_episodes": 300, "eval_every": 50}
+                ),
+                "book": MappingProxyType(
+                    {"random_mdps": 20, "td_seeds": 10, "td_episodes": 3000, "eval_every": 50}
+                ),
+                "thesis": MappingProxyType(
+                    {"random_mdps": 100, "td_seeds": 30, "td_episodes": 20000, "eval_every": 200}
+                ),
+            }
+        ),
+    }
+)
+
+
+def validate_profile(name: str) -> str:
+    """Return ``name`` if it is a known profile, else raise a ``ValueError`` listing the valid ones."""
+    if name not in PROFILES:
+        raise ValueError(
+            f"unknown profile {name!r} (from {ENV_VAR} or --profile); valid profiles: "
+            + ", ".join(PROFILES)
+        )
+    return name
+
+
+def current_profile(name: str | None = None) -> str:
+    """The profile in force: ``name`` if given, else ``$THESIS_PROFILE``, else ``"book"``."""
+    if name is None:
+        name = os.environ.get(ENV_VAR, "").strip() or DEFAULT_PROFILE
+    return validate_profile(name)
+
+
+def budget(experiment: str, profile: str | None = None) -> Mapping[str, int]:
+    """The budget of ``experiment`` under ``profile`` (default: :func:`current_profile`)."""
+    if experiment not in BUDGETS:
+        raise ValueError(
+            f"unknown experiment {experiment!r}; experiments with budgets: " + ", ".join(BUDGETS)
+        )
+    return BUDGETS[experiment][current_profile(profile)]

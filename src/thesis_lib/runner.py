@@ -1,0 +1,111 @@
+"""Run (config, seed) jobs in parallel, each cached on disk.
+
+A sweep is a list of ``(config, seed)`` pairs and a top-level function ``fn(config, seed)`` returning
+plain data (arrays, dataclasses). :func:`run_jobs` runs them with ``joblib.Parallel`` and caches every
+result with ``joblib.Memory`` under the cache directory (``.cache/`` at the project root, or
+``$THESIS_CACHE_DIR``), keyed by the function, its config, its seed and the library version, so that
+re-running a notebook after a plotting change is instant.
+
+The joblib backend is the caller's choice. To take a sweep to a Dask cluster::
+
+    from dask.distributed import Client
+    client = Client("tcp://scheduler:8786")        # or Client(LocalCluster())
+    results = run_jobs(fn, jobs, backend="dask")
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from functools import cache
+from pathlib import Path
+from typing import Any, TypeVar
+
+import joblib
+
+from thesis_lib import __version__
+from thesis_lib.progress import progress
+
+R = TypeVar("R")
+Job = tuple[Any, int]
+
+CACHE_ENV_VAR = "THESIS_CACHE_DIR"
+
+
+def cache_dir() -> Path:
+    """Where results are cached: ``$THESIS_CACHE_DIR``, else ``.cache/`` at the project root.
+
+    The project root is the source checkout that holds this package (an editable install); for a
+    plain install it is ``~/.cache/thesis_lib``.
+    """
+    if os.environ.get(CACHE_ENV_VAR):
+        return Path(os.environ[CACHE_ENV_VAR]).expanduser().resolve()
+    root = Path(__file__).resolve().parents[2]
+    if (root / "pyproject.toml").is_file():
+        return root / ".cache"
+    return Path.home() / ".cache" / "thesis_lib"
+
+
+@cache
+def _memory(location: str) -> joblib.Memory:
+    return joblib.Memory(location, verbose=0)
+
+
+def _call(fn: Callable[[Any, int], R], config: Any, seed: int, library_version: str) -> R:
+    """One job. ``library_version`` is not used here: it is part of the cache key."""
+    del library_version
+    return fn(config, seed)
+
+
+def _cached_call(
+    fn: Callable[[Any, int], R], config: Any, seed: int, location: str | None
+) -> R:
+    if location is None:
+        return fn(config, seed)
+    return _memory(location).cache(_call)(fn, config, seed, __version__)
+
+
+def run_jobs(
+    fn: Callable[[Any, int], R],
+    jobs: Sequence[Job],
+    *,
+    n_jobs: int | None = None,
+    backend: str | None = None,
+    cache: bool = True,
+    desc: str | None = None,
+) -> list[R]:
+    """Run ``fn(config, seed)`` for every ``(config, seed)`` in ``jobs``; results in the jobs' order.
+
+    Parameters
+    ----------
+    fn
+        A module-level function (it must pickle by reference for process backends and the cache).
+    jobs
+        ``(config, seed)`` pairs; a config is any picklable, hashable-by-value object (a frozen
+        dataclass is best).
+    n_jobs
+        Number of parallel workers; default: ``$THESIS_N_JOBS``, else one per CPU core.
+    backend
+        A joblib backend name (``"loky"``, ``"threading"``, ``"sequential"``, ``"dask"``, ...);
+        default joblib's (``"loky"``). ``"dask"`` needs a running ``dask.distributed.Client``.
+    cache
+        Cache every result on disk (see :func:`cache_dir`).
+    desc
+        Label of the progress bar; default the function's name.
+    """
+    if not callable(fn):
+        raise ValueError(f"fn must be callable, got {fn!r}")
+    jobs = list(jobs)
+    for job in jobs:
+        if not (isinstance(job, tuple) and len(job) == 2):
+            raise ValueError(f"each job must be a (config, seed) pair, got {job!r}")
+    if n_jobs is None:
+        n_jobs = int(os.environ.get("THESIS_N_JOBS", "0")) or (os.cpu_count() or 1)
+    n_jobs = max(1, min(n_jobs, len(jobs) or 1))
+    location = str(cache_dir()) if cache else None
+    if location is not None:
+        Path(location).mkdir(parents=True, exist_ok=True)
+
+    tasks = (joblib.delayed(_cached_call)(fn, config, seed, location) for config, seed in jobs)
+    results = joblib.Parallel(n_jobs=n_jobs, backend=backend, return_as="generator")(tasks)
+    return list(progress(results, desc=desc or getattr(fn, "__name__", "jobs"), total=len(jobs)))
