@@ -4,7 +4,7 @@ title: "Three theses in reinforcement learning, reproduced"
 author: "The thesis_lib authors"
 copyright: "2026"
 only_build_toc_files: true
-exclude_patterns: [".venv", "_build", ".cache", ".git", "tests", "src", "**.ipynb_checkpoints"]
+exclude_patterns: [".venv", "_build", ".cache", ".git", ".pytest_cache", ".hypothesis", ".ci", "tests", "src", "**.ipynb_checkpoints"]
 
 execute:
   execute_notebooks: cache

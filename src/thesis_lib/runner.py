@@ -15,6 +15,7 @@ The joblib backend is the caller's choice. To take a sweep to a Dask cluster::
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Callable, Sequence
 from functools import cache
@@ -107,5 +108,8 @@ def run_jobs(
         Path(location).mkdir(parents=True, exist_ok=True)
 
     tasks = (joblib.delayed(_cached_call)(fn, config, seed, location) for config, seed in jobs)
-    results = joblib.Parallel(n_jobs=n_jobs, backend=backend, return_as="generator")(tasks)
-    return list(progress(results, desc=desc or getattr(fn, "__name__", "jobs"), total=len(jobs)))
+    # parallel_config, unlike Parallel(backend=...), also knows the external backends ("dask")
+    backend_context = joblib.parallel_config(backend=backend) if backend else contextlib.nullcontext()
+    with backend_context:
+        results = joblib.Parallel(n_jobs=n_jobs, return_as="generator")(tasks)
+        return list(progress(results, desc=desc or getattr(fn, "__name__", "jobs"), total=len(jobs)))

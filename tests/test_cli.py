@@ -1,0 +1,55 @@
+import json
+import subprocess
+import sys
+
+from thesis_lib import registry
+from thesis_lib.cli import main
+
+
+def test_list_shows_every_figure_with_its_notebook(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    registry.load()
+    for id, spec in registry.FIGURES.items():
+        assert id in out and spec.notebook in out
+
+
+def test_figure_ids_name_their_part_and_notebooks_exist():
+    registry.load()
+    from conftest import ROOT
+
+    for id, spec in registry.FIGURES.items():
+        assert id.split("/")[0] in {"background", "pvf", "navigation", "highway"}, id
+        assert (ROOT / spec.notebook).is_file(), spec.notebook
+
+
+def test_reproduce_writes_png_and_json(tmp_path, capsys):
+    assert main(["reproduce", "background/vi-vs-pi", "--profile", "smoke", "--out", str(tmp_path)]) == 0
+    png = tmp_path / "background_vi-vs-pi.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    payload = json.loads((tmp_path / "background_vi-vs-pi.json").read_text())
+    assert payload["profile"] == "smoke" and payload["id"] == "background/vi-vs-pi"
+    assert len(payload["data"]["vi_pi_gap"]) == 3  # smoke: three random MDPs
+
+
+def test_unknown_id_and_profile_are_clear_errors(capsys):
+    assert main(["reproduce", "background/nope"]) == 2
+    assert "registered ids" in capsys.readouterr().err
+    assert main(["reproduce", "background/vi-vs-pi", "--profile", "fast"]) == 2
+    assert "valid profiles: smoke, book, thesis" in capsys.readouterr().err
+
+
+def test_claims_json(capsys):
+    assert main(["claims", "--part", "background", "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["profile"] == "smoke"
+    assert {c["id"] for c in payload["claims"]} >= {"background/C9", "background/C10", "background/C11"}
+    assert all(c["verdict"] in {"confirmed", "partly", "refuted", "not testable"} for c in payload["claims"])
+
+
+def test_module_entry_point_runs():
+    done = subprocess.run([sys.executable, "-m", "thesis_lib", "list"], capture_output=True, text=True)
+    assert done.returncode == 0 and "background/vi-vs-pi" in done.stdout
+    done = subprocess.run([sys.executable, "-m", "thesis_lib", "claims", "--part", "nope"],
+                          capture_output=True, text=True)
+    assert done.returncode == 2 and "parts with claims" in done.stderr

@@ -1,0 +1,60 @@
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from thesis_lib import runner
+
+
+@dataclass(frozen=True)
+class Config:
+    size: int
+    log: str  # a file that records every real (uncached) call
+
+
+def noisy_sum(config: Config, seed: int) -> float:
+    with open(config.log, "a") as log:
+        log.write("call\n")
+    return float(np.random.default_rng(seed).standard_normal(config.size).sum())
+
+
+def test_results_come_in_job_order_and_match_a_direct_call(tmp_path):
+    config = Config(10, str(tmp_path / "log"))
+    jobs = [(config, seed) for seed in range(6)]
+    results = runner.run_jobs(noisy_sum, jobs, n_jobs=2, cache=False)
+    assert results == [noisy_sum(config, seed) for seed in range(6)]
+
+
+def test_second_run_is_served_from_the_cache(tmp_path):
+    config = Config(5, str(tmp_path / "log"))
+    jobs = [(config, seed) for seed in range(4)]
+    first = runner.run_jobs(noisy_sum, jobs, n_jobs=1)
+    second = runner.run_jobs(noisy_sum, jobs, n_jobs=1)
+    assert first == second
+    assert Path(config.log).read_text().count("call") == 4
+    runner.run_jobs(noisy_sum, [(Config(6, config.log), 0)], n_jobs=1)  # a new config is computed
+    assert Path(config.log).read_text().count("call") == 5
+
+
+def test_cache_lives_in_the_configured_directory(tmp_path, monkeypatch):
+    monkeypatch.setenv(runner.CACHE_ENV_VAR, str(tmp_path / "here"))
+    assert runner.cache_dir() == tmp_path / "here"
+    runner.run_jobs(noisy_sum, [(Config(2, str(tmp_path / "log")), 0)], n_jobs=1)
+    assert any((tmp_path / "here").rglob("output.pkl"))
+
+
+def test_bad_jobs_are_rejected():
+    with pytest.raises(ValueError, match="pair"):
+        runner.run_jobs(noisy_sum, [Config(1, "x")])
+
+
+def test_dask_cluster_gives_the_same_results_as_the_local_backend(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    config = Config(8, str(tmp_path / "log"))
+    jobs = [(config, seed) for seed in range(5)]
+    local = runner.run_jobs(noisy_sum, jobs, n_jobs=2, cache=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster):
+        remote = runner.run_jobs(noisy_sum, jobs, backend="dask", cache=False)
+    assert remote == local
