@@ -280,8 +280,9 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     dp = dp_convergence(profile)
     td = td_curves(profile)
     gamma = dp.config.gamma
-    thesis_runs = {k: v[:, -1] for k, v in td.policy_optimal.items() if k.endswith(" 1/k")}
-    optimal_fraction = float(np.mean(np.concatenate(list(thesis_runs.values()))))
+    final_optimal = {k: v[:, -1] for k, v in td.policy_optimal.items()}
+    thesis_runs = np.concatenate([v for k, v in final_optimal.items() if k.endswith(" 1/k")])
+    slower_runs = np.concatenate([v for k, v in final_optimal.items() if not k.endswith(" 1/k")])
     return [
         judge(
             id="background/C9",
@@ -314,9 +315,9 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             statement="With the GLIE schedule epsilon = 1/t, tabular SARSA and Q-learning reach an "
             "optimal policy",
             source="thesis 002 Def. 15, Algorithms 3-4",
-            measured=optimal_fraction,
+            measured=float(thesis_runs.mean()),
             predicate=fraction_verdict,
-            fmt=lambda m: f"optimal greedy policy in {m:.0%} of {sum(len(v) for v in thesis_runs.values())} "
-            f"runs after {int(td.episodes[-1])} episodes",
+            fmt=lambda m: f"optimal greedy policy in {m:.0%} of {len(thesis_runs)} runs after "
+            f"{int(td.episodes[-1])} episodes (with epsilon = 10/k: {slower_runs.mean():.0%})",
         ),
     ]
