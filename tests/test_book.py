@@ -13,10 +13,13 @@ from conftest import ROOT
 
 
 class Loads(HTMLParser):
-    """Collects every URL a page loads by itself (scripts, styles, images, frames, media, fonts)."""
+    """Collects every URL a page loads by itself: scripts, images, frames, media, and every
+    ``<link>`` but the navigation ones (next, prev, index, search, ...), which only point."""
 
     LOADING = {"script": "src", "img": "src", "iframe": "src", "source": "src", "video": "src",
                "audio": "src", "embed": "src", "object": "data"}
+    NAVIGATION = {"next", "prev", "index", "search", "canonical", "alternate", "author", "license",
+                  "help", "top", "up", "first", "last", "copyright"}
 
     def __init__(self):
         super().__init__()
@@ -26,9 +29,9 @@ class Loads(HTMLParser):
         attrs = dict(attrs)
         if tag in self.LOADING and attrs.get(self.LOADING[tag]):
             self.urls.append(attrs[self.LOADING[tag]])
-        if tag == "link" and attrs.get("href") and "stylesheet" in (attrs.get("rel") or "") + (
-                attrs.get("as") or "") or tag == "link" and attrs.get("rel") in {"preload", "modulepreload", "icon"}:
-            self.urls.append(attrs["href"])
+        elif tag == "link" and attrs.get("href"):
+            if not set((attrs.get("rel") or "").lower().split()) <= self.NAVIGATION:
+                self.urls.append(attrs["href"])
 
 
 REMOTE = re.compile(r"^(https?:)?//", re.I)
@@ -54,7 +57,8 @@ def test_book_builds_with_every_page(built):
     text = background.read_text()
     assert text.count("<img") >= 3, "the Background notebook's figures are missing"
     assert "claims-ledger" in text
-    assert "smoke" in (built / "book" / "intro.html").read_text()  # which profile built the pages
+    intro = (built / "book" / "intro.html").read_text()
+    assert "built with the <strong>smoke</strong> profile" in intro  # which profile built the pages
 
 
 @pytest.mark.slow
@@ -67,6 +71,8 @@ def test_no_page_loads_anything_from_another_host(built):
         if remote:
             offenders[str(page.relative_to(built))] = remote
     assert not offenders, offenders
+    for sheet in built.rglob("*.css"):
+        assert not re.search(r"(url\(|@import)\s*[\"']?(https?:)?//", sheet.read_text(errors="replace")), sheet
 
 
 @pytest.mark.slow
@@ -77,3 +83,11 @@ def test_mathjax_is_served_locally_with_its_fonts(built):
     assert (built / "book" / "chapters" / "background" / match.group(1)).resolve().is_file()
     assert list((built / "_static" / "mathjax" / "output" / "chtml" / "fonts" / "woff-v2").glob("*.woff"))
     assert "\\(" in page or "\\[" in page  # the page holds mathematics for MathJax to typeset
+
+
+def test_the_load_detector_sees_remote_loads_and_ignores_links():
+    parser = Loads()
+    parser.feed('<script src="https://cdn.example/mj.js"></script><a href="https://example.org">x</a>'
+                '<link rel="stylesheet" href="//fonts.example/css"><link rel="next" href="https://n">'
+                '<img src="_images/a.png">')
+    assert [u for u in parser.urls if REMOTE.match(u)] == ["https://cdn.example/mj.js", "//fonts.example/css"]
