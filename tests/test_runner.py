@@ -58,3 +58,10 @@ def test_dask_cluster_gives_the_same_results_as_the_local_backend(tmp_path):
                                   dashboard_address=None) as cluster, distributed.Client(cluster):
         remote = runner.run_jobs(noisy_sum, jobs, backend="dask", cache=False)
     assert remote == local
+
+
+def test_fingerprint_follows_the_source_but_not_the_presentation():
+    fingerprint = runner.library_fingerprint()
+    assert fingerprint.startswith(runner.__version__ + "+")
+    assert fingerprint == runner.library_fingerprint()
+    assert runner.library_fingerprint(results_only=False) != fingerprint  # plotting.py is counted

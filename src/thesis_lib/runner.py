@@ -3,8 +3,10 @@
 A sweep is a list of ``(config, seed)`` pairs and a top-level function ``fn(config, seed)`` returning
 plain data (arrays, dataclasses). :func:`run_jobs` runs them with ``joblib.Parallel`` and caches every
 result with ``joblib.Memory`` under the cache directory (``.cache/`` at the project root, or
-``$THESIS_CACHE_DIR``), keyed by the function, its config, its seed and the library version, so that
-re-running a notebook after a plotting change is instant.
+``$THESIS_CACHE_DIR``), keyed by the function, its config, its seed and the library version
+(:func:`library_fingerprint`: the release number and a hash of the library's source, so that an
+edit to an algorithm is never served stale results), so that re-running a notebook after a
+plotting change is instant.
 
 The joblib backend is the caller's choice. To take a sweep to a Dask cluster::
 
@@ -16,6 +18,7 @@ The joblib backend is the caller's choice. To take a sweep to a Dask cluster::
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
 from collections.abc import Callable, Sequence
 from functools import cache
@@ -47,13 +50,35 @@ def cache_dir() -> Path:
     return Path.home() / ".cache" / "thesis_lib"
 
 
+#: Modules whose code cannot change a result; editing them keeps the cache.
+PRESENTATION_MODULES = frozenset({"plotting.py", "cli.py", "sphinxext.py", "progress.py"})
+
+
+@cache
+def library_fingerprint(*, results_only: bool = True) -> str:
+    """``<version>+<hash>``: the release and a SHA-256 of the package's Python sources.
+
+    With ``results_only`` the presentation modules (:data:`PRESENTATION_MODULES`) are left out, so
+    that a change of a figure's style does not invalidate cached results.
+    """
+    package = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for source in sorted(package.rglob("*.py")):
+        if results_only and source.name in PRESENTATION_MODULES and source.parent == package:
+            continue
+        digest.update(str(source.relative_to(package)).encode())
+        digest.update(source.read_bytes())
+    return f"{__version__}+{digest.hexdigest()[:12]}"
+
+
 @cache
 def _memory(location: str) -> joblib.Memory:
     return joblib.Memory(location, verbose=0)
 
 
 def _call(fn: Callable[[Any, int], R], config: Any, seed: int, library_version: str) -> R:
-    """One job. ``library_version`` is not used here: it is part of the cache key."""
+    """One job. ``library_version`` is not used here: it is part of the cache key
+    (:func:`library_fingerprint`)."""
     del library_version
     return fn(config, seed)
 
@@ -63,7 +88,7 @@ def _cached_call(
 ) -> R:
     if location is None:
         return fn(config, seed)
-    return _memory(location).cache(_call)(fn, config, seed, __version__)
+    return _memory(location).cache(_call)(fn, config, seed, library_fingerprint())
 
 
 def run_jobs(

@@ -5,7 +5,9 @@
   points there, so that mathematics renders with no network.
 - ``{{ thesis_profile }}`` (a MyST substitution) names the profile of :mod:`thesis_lib.profiles`
   that built the pages, and notebook outputs are cached per profile, so that switching
-  ``THESIS_PROFILE`` never shows stale outputs of another profile.
+  ``THESIS_PROFILE`` never shows stale outputs of another profile; the cache is also keyed by a hash
+  of the library's source (:func:`thesis_lib.runner.library_fingerprint`), since a notebook's
+  outputs change when the library does even if its cells do not.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from sphinx.config import Config
 
 from thesis_lib import __version__
 from thesis_lib.profiles import current_profile
+from thesis_lib.runner import library_fingerprint
 
 MATHJAX_SOURCE = Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
 MATHJAX_TARGET = "mathjax"  # under _static
@@ -31,7 +34,13 @@ def _configure(app: Sphinx, config: Config) -> None:
     config.mathjax_path = f"{MATHJAX_TARGET}/{MATHJAX_ENTRY}"
     profile = current_profile()
     config.myst_substitutions = {**config.myst_substitutions, "thesis_profile": profile}
-    config.nb_execution_cache_path = str(Path(app.outdir).parent / ".jupyter_cache" / profile)
+    profile_caches = Path(app.outdir).parent / ".jupyter_cache" / profile
+    fingerprint = library_fingerprint(results_only=False)
+    if profile_caches.is_dir():  # outputs made by older library code are never shown again
+        for stale in profile_caches.iterdir():
+            if stale.name != fingerprint:
+                shutil.rmtree(stale, ignore_errors=True)
+    config.nb_execution_cache_path = str(profile_caches / fingerprint)
 
 
 def _copy_mathjax(app: Sphinx, exception: Exception | None) -> None:
