@@ -44,7 +44,11 @@ def test_claims_json(capsys):
     payload = json.loads(capsys.readouterr().out)
     assert payload["profile"] == "smoke"
     assert {c["id"] for c in payload["claims"]} >= {"background/C9", "background/C10", "background/C11"}
-    assert all(c["verdict"] in {"confirmed", "partly", "refuted", "not testable"} for c in payload["claims"])
+    verdicts = {c["id"]: c["verdict"] for c in payload["claims"]}
+    assert set(verdicts.values()) <= {"confirmed", "partly", "refuted", "not testable"}
+    # exact results: these hold at any budget, so anything but "confirmed" is a bug
+    for id in ("background/C9", "background/C10", "background/contraction"):
+        assert verdicts[id] == "confirmed", (id, verdicts[id])
 
 
 def test_module_entry_point_runs():
@@ -53,3 +57,19 @@ def test_module_entry_point_runs():
     done = subprocess.run([sys.executable, "-m", "thesis_lib", "claims", "--part", "nope"],
                           capture_output=True, text=True)
     assert done.returncode == 2 and "parts with claims" in done.stderr
+
+
+def test_reproduce_keeps_dots_of_figure_ids(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    def tiny_plot(data):
+        fig, ax = plt.subplots()
+        ax.plot(data)
+        return fig
+
+    registry.load()
+    for id in ("pvf/fig-6.21", "pvf/fig-6.22"):
+        monkeypatch.setitem(registry.FIGURES, id, registry.FigureSpec(id, "t", "n", lambda p: [1, 2], tiny_plot))
+        registry.reproduce(id, profile="smoke", out_dir=tmp_path)
+    assert {p.name for p in tmp_path.iterdir()} == {
+        "pvf_fig-6.21.png", "pvf_fig-6.21.json", "pvf_fig-6.22.png", "pvf_fig-6.22.json"}

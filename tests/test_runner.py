@@ -65,3 +65,13 @@ def test_fingerprint_follows_the_source_but_not_the_presentation():
     assert fingerprint.startswith(runner.__version__ + "+")
     assert fingerprint == runner.library_fingerprint()
     assert runner.library_fingerprint(results_only=False) != fingerprint  # plotting.py is counted
+
+
+def test_a_new_library_version_invalidates_the_cache(tmp_path, monkeypatch):
+    config = Config(3, str(tmp_path / "log"))
+    runner.run_jobs(noisy_sum, [(config, 0)], n_jobs=1)
+    runner.run_jobs(noisy_sum, [(config, 0)], n_jobs=1)
+    assert Path(config.log).read_text().count("call") == 1
+    monkeypatch.setattr(runner, "library_fingerprint", lambda **kw: "9.9.9+feedface")
+    runner.run_jobs(noisy_sum, [(config, 0)], n_jobs=1)
+    assert Path(config.log).read_text().count("call") == 2

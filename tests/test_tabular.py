@@ -95,15 +95,34 @@ def test_sarsa_reaches_v_star_and_an_optimal_policy_under_glie():
         assert np.allclose(tabular.policy_evaluation(mdp, greedy), exact.values, atol=1e-9)
 
 
-def test_sarsa_with_a_greedy_policy_is_q_learning():
-    mdp = grid_world(slip=0.1).mdp
-    greedy = lambda k: 0.0  # noqa: E731
-    a = tabular.sarsa(mdp, episodes=50, seed=1, epsilon=greedy, max_steps=100)
-    b = tabular.q_learning(mdp, episodes=50, seed=1, epsilon=greedy, max_steps=100)
-    assert np.array_equal(a.Q, b.Q)
-    c = tabular.sarsa(mdp, episodes=50, seed=1, epsilon=lambda k: 0.3, max_steps=100)
-    d = tabular.q_learning(mdp, episodes=50, seed=1, epsilon=lambda k: 0.3, max_steps=100)
-    assert not np.array_equal(c.Q, d.Q)  # with exploration the two targets differ
+def test_sarsa_target_with_a_greedy_action_is_the_q_learning_target():
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        Q = rng.standard_normal((4, 3))
+        s_next, r = int(rng.integers(4)), float(rng.standard_normal())
+        greedy = int(np.argmax(Q[s_next]))
+        assert tabular.sarsa_target(Q, r, s_next, greedy, 0.9, False) == \
+            tabular.q_learning_target(Q, r, s_next, 0.9, False)
+    Q = np.array([[0.0, 1.0]])
+    assert tabular.sarsa_target(Q, 0.0, 0, 0, 0.9, False) != tabular.q_learning_target(Q, 0.0, 0, 0.9, False)
+    assert tabular.q_learning_target(Q, 2.0, 0, 0.9, True) == 2.0  # a terminal s' has no future
+
+
+def test_q_learning_reaches_q_star_in_a_slippery_world():
+    """With slip 0.1 the targets are noisy: tolerance 0.3 on max |Q - Q*| after 6000 episodes."""
+    mdp = grid_world(("...", ".#.", "..G"), slip=0.1, gamma=0.9).mdp
+    q_star = tabular.action_values(mdp, tabular.policy_iteration(mdp).values)
+    result = tabular.q_learning(mdp, episodes=6000, seed=0, epsilon=tabular.glie_epsilon(100),
+                                alpha_power=0.6)
+    assert np.max(np.abs(result.Q - q_star)) < 0.3
+
+
+def test_next_states_are_sampled_from_p():
+    mdp = tabular.random_mdp(5, 2, gamma=0.5, seed=3, branching=3)
+    rng = np.random.default_rng(0)
+    draws = np.array([mdp.sample_next_state(2, 1, rng) for _ in range(20_000)])
+    frequencies = np.bincount(draws, minlength=5) / len(draws)
+    assert np.max(np.abs(frequencies - mdp.P[2, 1])) < 0.015  # about 4 binomial standard errors
 
 
 def test_same_seed_same_q_table():

@@ -97,7 +97,7 @@ def plot_td_curves(data: Any) -> plt.Figure:
 _ARROWS = {0: (0, -0.35), 1: (0.35, 0), 2: (0, 0.35), 3: (-0.35, 0)}  # up, right, down, left (x, y)
 
 
-def _draw_policy(ax: plt.Axes, data: Any, policy: np.ndarray, title: str) -> None:
+def _draw_policy(ax: plt.Axes, data: Any, policy: np.ndarray, title: str) -> mpl.image.AxesImage:
     rows, cols = len(data.layout), len(data.layout[0])
     grid = np.full((rows, cols), np.nan)
     grid[data.cells[:, 0], data.cells[:, 1]] = data.v_star
@@ -109,7 +109,7 @@ def _draw_policy(ax: plt.Axes, data: Any, policy: np.ndarray, title: str) -> Non
             ax.text(c, r, "G", ha="center", va="center", color="white", fontweight="bold")
             continue
         dx, dy = _ARROWS[int(policy[state])]
-        wrong = policy[state] != data.optimal_policy[state]
+        wrong = data.q_star[state, int(policy[state])] < data.v_star[state] - 1e-9  # not a maximiser
         ax.arrow(c - dx / 2, r - dy / 2, dx, dy, head_width=0.18, length_includes_head=True,
                  color="#D55E00" if wrong else "white")
     ax.set_title(title)
@@ -120,8 +120,8 @@ def _draw_policy(ax: plt.Axes, data: Any, policy: np.ndarray, title: str) -> Non
 
 
 def plot_greedy_policies(data: Any) -> plt.Figure:
-    """``V*`` as a heat map with the optimal policy, and the final greedy policies of seed 0 (arrows
-    that differ from an optimal action in orange)."""
+    """``V*`` as a heat map with an optimal policy, and the final greedy policies of seed 0 (orange:
+    an action that is not optimal, ``Q*(s, a) < V*(s)``)."""
     use_style()
     panels = [("optimal (policy iteration)", data.optimal_policy)] + [
         (label, policy) for label, policy in data.final_policy.items()

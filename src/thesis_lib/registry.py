@@ -115,9 +115,10 @@ def reproduce(id: str, *, profile: str | None = None, out_dir: Path | str = ".")
     profile = current_profile(profile)
     data = spec.compute(profile)
     fig = spec.plot(data)
-    stem = Path(out_dir) / id.replace("/", "_")
-    stem.parent.mkdir(parents=True, exist_ok=True)
-    png, data_path = stem.with_suffix(".png"), stem.with_suffix(".json")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    name = id.replace("/", "_")  # ids hold dots (pvf/fig-6.22): never use with_suffix here
+    png, data_path = out_dir / f"{name}.png", out_dir / f"{name}.json"
     fig.savefig(png, dpi=150)
     plt.close(fig)
     payload = {"id": id, "title": spec.title, "profile": profile, "data": to_jsonable(data)}

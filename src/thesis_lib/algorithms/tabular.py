@@ -226,11 +226,14 @@ def policy_iteration(
     (a finite MDP has finitely many deterministic policies, so this happens in finitely many steps).
     """
     policy = np.zeros(mdp.n_states, dtype=int) if policy0 is None else np.asarray(policy0).copy()
-    policy_matrix(mdp, policy)  # validates
+    if policy.shape != (mdp.n_states,):
+        raise ValueError(f"policy0 must be a deterministic policy of shape ({mdp.n_states},), got {policy.shape}")
+    policy_matrix(mdp, policy)  # validates the actions
     V = policy_evaluation(mdp, policy)
     history = [V]
     for _ in range(max_iter):
-        improved = greedy_policy(action_values(mdp, V), previous=policy)
+        Q = action_values(mdp, V)
+        improved = greedy_policy(Q, previous=policy, atol=1e-12 * max(1.0, np.abs(Q).max()))
         if np.array_equal(improved, policy):
             return DPResult(V, policy, np.array(history), True)
         policy = improved
@@ -275,6 +278,17 @@ class TDResult:
     steps: int
 
 
+def sarsa_target(Q: np.ndarray, r: float, s_next: int, a_next: int, gamma: float, done: bool) -> float:
+    """SARSA's TD target ``r + gamma Q(s', a')`` (eq. 2.26); ``r`` alone when ``s'`` is terminal."""
+    return r if done else r + gamma * Q[s_next, a_next]
+
+
+def q_learning_target(Q: np.ndarray, r: float, s_next: int, gamma: float, done: bool) -> float:
+    """Q-learning's TD target ``r + gamma max_a' Q(s', a')`` (eq. 2.27, ``max`` for the printed
+    ``arg max``: erratum E4); ``r`` alone when ``s'`` is terminal."""
+    return r if done else r + gamma * Q[s_next].max()
+
+
 def _td_control(
     mdp: FiniteMDP,
     *,
@@ -311,15 +325,16 @@ def _td_control(
                 break
             s_next = mdp.sample_next_state(s, a, rng)
             r = mdp.R[s, a]
-            a_next = epsilon_greedy_action(Q[s_next], eps, rng)
-            if mdp.terminal[s_next]:
-                target = r
-            elif bootstrap == "sarsa":
-                target = r + mdp.gamma * Q[s_next, a_next]  # eq. 2.26
+            done = bool(mdp.terminal[s_next])
+            if bootstrap == "sarsa":  # Algorithm 3: a' is drawn before the update, and used in it
+                a_next = epsilon_greedy_action(Q[s_next], eps, rng)
+                target = sarsa_target(Q, r, s_next, a_next, mdp.gamma, done)
             else:
-                target = r + mdp.gamma * Q[s_next].max()  # eq. 2.27 (max, erratum E4)
+                target = q_learning_target(Q, r, s_next, mdp.gamma, done)
             visits[s, a] += 1
             Q[s, a] += visits[s, a] ** (-alpha_power) * (target - Q[s, a])
+            if bootstrap == "max":  # Algorithm 4: the next action is drawn after the update
+                a_next = epsilon_greedy_action(Q[s_next], eps, rng)
             s, a = s_next, a_next
             steps += 1
         if k % eval_every == 0 or k == episodes:

@@ -49,6 +49,7 @@ class DPRun:
     vi_error: np.ndarray  # ||V_k - V*||_inf after k VI sweeps
     pi_error: np.ndarray  # ||V^{pi_k} - V*||_inf after k PI improvements
     vi_pi_gap: float  # ||V_VI - V_PI||_inf
+    vi_policy_gap: float  # ||V^{greedy(V_VI)} - V*||_inf: VI's policy is optimal, whatever its ties
     same_policy: bool
     evaluation_gap: float  # ||closed form (2.17) - iterated T^pi||_inf for a random policy
     contraction_ratio: float  # max ||T*U - T*W|| / ||U - W|| over random pairs
@@ -83,6 +84,7 @@ def dp_run(config: DPConfig, seed: int) -> DPRun:
         vi_error=np.max(np.abs(vi.values_history - v_star), axis=1),
         pi_error=np.max(np.abs(pi.values_history - v_star), axis=1),
         vi_pi_gap=float(np.max(np.abs(vi.values - pi.values))),
+        vi_policy_gap=float(np.max(np.abs(tabular.policy_evaluation(mdp, vi.policy) - v_star))),
         same_policy=bool(np.array_equal(vi.policy, pi.policy)),
         evaluation_gap=float(np.max(np.abs(closed - iterated))),
         contraction_ratio=float(max(ratios)),
@@ -97,6 +99,7 @@ class DPConvergence:
     vi_error: np.ndarray  # (n_mdps, max VI sweeps + 1)
     pi_error: np.ndarray  # (n_mdps, max PI steps + 1)
     vi_pi_gap: np.ndarray
+    vi_policy_gap: np.ndarray
     same_policy: np.ndarray
     evaluation_gap: np.ndarray
     contraction_ratio: np.ndarray
@@ -124,6 +127,7 @@ def dp_convergence(profile: str | None = None, config: DPConfig = DPConfig()) ->
         vi_error=_pad([r.vi_error for r in runs]),
         pi_error=_pad([r.pi_error for r in runs]),
         vi_pi_gap=np.array([r.vi_pi_gap for r in runs]),
+        vi_policy_gap=np.array([r.vi_policy_gap for r in runs]),
         same_policy=np.array([r.same_policy for r in runs]),
         evaluation_gap=np.array([r.evaluation_gap for r in runs]),
         contraction_ratio=np.array([r.contraction_ratio for r in runs]),
@@ -201,6 +205,7 @@ class TDCurves:
     layout: tuple[str, ...]
     cells: np.ndarray
     v_star: np.ndarray
+    q_star: np.ndarray
     optimal_policy: np.ndarray
     n_seeds: int
 
@@ -243,6 +248,7 @@ def td_curves(profile: str | None = None, base: TDConfig = TDConfig()) -> TDCurv
         layout=base.layout,
         cells=world.cells,
         v_star=exact.values,
+        q_star=tabular.action_values(world.mdp, exact.values),
         optimal_policy=exact.policy,
         n_seeds=len(seeds),
     )
@@ -262,15 +268,20 @@ def greedy_policies(profile: str | None = None) -> TDCurves:
 # --- the ledger ------------------------------------------------------------------------------------
 
 
-def sarsa_greedy_equals_q_learning(episodes: int = 200, seed: int = BASE_SEED) -> float:
-    """``max |Q_SARSA - Q_Q-learning|`` when both act greedily (epsilon = 0) from the same seed."""
-    mdp = grid_world(slip=0.1).mdp
-    greedy = lambda k: 0.0  # noqa: E731  (a constant schedule)
-    runs = [
-        alg(mdp, episodes=episodes, seed=seed, epsilon=greedy, max_steps=200)
-        for alg in (tabular.sarsa, tabular.q_learning)
-    ]
-    return float(np.max(np.abs(runs[0].Q - runs[1].Q)))
+def sarsa_greedy_target_gap(samples: int = 10_000, seed: int = BASE_SEED) -> tuple[float, float]:
+    """``max |SARSA target - Q-learning target|`` over random tables and transitions, when SARSA's
+    ``a'`` is greedy, and (for contrast) when it is uniformly random."""
+    rng = make_rng(seed)
+    greedy_gap = random_gap = 0.0
+    for _ in range(samples):
+        Q = rng.standard_normal((5, 4))
+        r, s_next, gamma = rng.standard_normal(), int(rng.integers(5)), float(rng.uniform(0, 1))
+        q_target = tabular.q_learning_target(Q, r, s_next, gamma, False)
+        greedy = int(np.argmax(Q[s_next]))
+        greedy_gap = max(greedy_gap, abs(tabular.sarsa_target(Q, r, s_next, greedy, gamma, False) - q_target))
+        random_gap = max(random_gap, abs(
+            tabular.sarsa_target(Q, r, s_next, int(rng.integers(4)), gamma, False) - q_target))
+    return float(greedy_gap), float(random_gap)
 
 
 @register_claims("background", notebook=NOTEBOOK)
@@ -286,13 +297,15 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     return [
         judge(
             id="background/C9",
-            statement="Value iteration and policy iteration reach the same optimal values; the "
-            "closed form (2.17) equals iterated evaluation (Theorem 1, Algorithms 1-2)",
+            statement="Value iteration and policy iteration reach the same optimal values and "
+            "optimal greedy policies; the closed form (2.17) equals iterated evaluation "
+            "(Theorem 1, Algorithms 1-2)",
             source="thesis 002 sec. 2.1.5-2.2",
-            measured=(float(dp.vi_pi_gap.max()), float(dp.evaluation_gap.max())),
-            predicate=lambda m: m[0] <= 1e-8 and m[1] <= 1e-8,
-            fmt=lambda m: f"max |V_VI - V_PI| = {m[0]:.1e}, max |closed - iterated| = {m[1]:.1e} "
-            f"over {len(dp.vi_pi_gap)} MDPs",
+            measured=(float(dp.vi_pi_gap.max()), float(dp.vi_policy_gap.max()),
+                      float(dp.evaluation_gap.max())),
+            predicate=lambda m: max(m) <= 1e-8,
+            fmt=lambda m: f"max |V_VI - V_PI| = {m[0]:.1e}, max |V^(VI policy) - V*| = {m[1]:.1e}, "
+            f"max |closed - iterated| = {m[2]:.1e} over {len(dp.vi_pi_gap)} MDPs",
         ),
         judge(
             id="background/contraction",
@@ -306,14 +319,16 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             id="background/C10",
             statement="SARSA with a greedy policy performs exactly the Q-learning update",
             source="thesis 002 sec. 2.4.2",
-            measured=sarsa_greedy_equals_q_learning(),
-            predicate=lambda m: m == 0.0,
-            fmt=lambda m: f"max |Q_SARSA - Q_QL| = {m:g}",
+            measured=sarsa_greedy_target_gap(),
+            predicate=lambda m: m[0] == 0.0,
+            fmt=lambda m: f"max |target gap| = {m[0]:g} with greedy a' "
+            f"(with a random a': {m[1]:.2f}) over 10,000 random transitions",
         ),
         judge(
             id="background/C11",
             statement="With the GLIE schedule epsilon = 1/t, tabular SARSA and Q-learning reach an "
-            "optimal policy",
+            "optimal policy (tested within the profile's episode budget, t read as the episode "
+            "number: this book's reading)",
             source="thesis 002 Def. 15, Algorithms 3-4",
             measured=float(thesis_runs.mean()),
             predicate=fraction_verdict,
