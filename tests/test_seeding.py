@@ -24,3 +24,17 @@ def test_spawned_seeds_are_distinct_and_reproducible():
     assert seeds == spawn_seeds(7, 50)
     assert len(set(seeds)) == 50
     assert spawn_seeds(7, 3) == seeds[:3]
+
+
+def test_seed_everything_seeds_python_and_torch():
+    import random
+
+    import torch
+
+    from thesis_lib.seeding import seed_everything
+
+    seed_everything(11)
+    first = (random.random(), torch.rand(3))
+    seed_everything(11)
+    assert random.random() == first[0] and torch.equal(torch.rand(3), first[1])
+    assert torch.get_num_threads() == 1

@@ -19,14 +19,6 @@ ENV_VAR = "THESIS_PROFILE"
 DEFAULT_PROFILE = "book"
 PROFILES: tuple[str, ...] = ("smoke", "book", "thesis")
 
-DESCRIPTIONS: Mapping[str, str] = MappingProxyType(
-    {
-        "smoke": "every code path runs on tiny budgets (CI)",
-        "book": "the budgets the rendered book is built with (2-core laptop)",
-        "thesis": "the thesis's own scale where it differs (hours)",
-    }
-)
-
 # experiment -> profile -> budget. Every experiment must define all three profiles.
 BUDGETS: Mapping[str, Mapping[str, Mapping[str, int]]] = MappingProxyType(
     {

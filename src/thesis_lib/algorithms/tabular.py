@@ -248,8 +248,10 @@ def policy_iteration(
 def glie_epsilon(scale: float = 1.0) -> Callable[[int], float]:
     """The GLIE schedule ``epsilon_k = min(1, scale / k)`` over episodes ``k = 1, 2, ...``.
 
-    ``scale = 1`` is the ``epsilon = 1/t`` of Def. 15 (thesis 002). Any ``scale > 0`` is GLIE:
-    the sum of ``epsilon_k`` diverges (every pair is tried infinitely often) and ``epsilon_k -> 0``.
+    ``scale = 1`` is the ``epsilon = 1/t`` of Def. 15 (thesis 002), with ``t`` read as the episode.
+    ``epsilon_k -> 0``, and the sum of ``epsilon_k`` diverges, so every pair is tried infinitely often
+    *when every non-terminal state can start an episode* (``mu > 0`` there, as in the grid worlds
+    here); a state reached only through several exploratory moves may not be.
     """
     if scale <= 0:
         raise ValueError(f"scale must be > 0, got {scale}")

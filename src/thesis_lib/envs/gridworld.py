@@ -39,12 +39,6 @@ class GridWorld:
     def shape(self) -> tuple[int, int]:
         return len(self.layout), len(self.layout[0])
 
-    def to_grid(self, values: np.ndarray, fill: float = np.nan) -> np.ndarray:
-        """Scatter per-state ``values`` onto the grid (walls get ``fill``)."""
-        grid = np.full(self.shape, fill, dtype=float)
-        grid[self.cells[:, 0], self.cells[:, 1]] = values
-        return grid
-
 
 def grid_world(
     layout: tuple[str, ...] = BACKGROUND_LAYOUT,

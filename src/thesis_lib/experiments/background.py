@@ -222,7 +222,11 @@ def td_label(algorithm: str, scale: float) -> str:
     plot=plotting.plot_td_curves,
 )
 def td_curves(profile: str | None = None, base: TDConfig = TDConfig()) -> TDCurves:
-    """Both algorithms under both GLIE schedules, ``budget("background")["td_seeds"]`` seeds each."""
+    """Both algorithms under both GLIE schedules, ``budget("background")["td_seeds"]`` seeds each.
+
+    ``base`` supplies the world (layout, slip, gamma) and the step sizes; the algorithms, the
+    schedules (:data:`SCHEDULES`) and the budgets come from this function and the profile.
+    """
     b = budget("background", profile)
     seeds = spawn_seeds(BASE_SEED + 1, b["td_seeds"])
     configs = {
