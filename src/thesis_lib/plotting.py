@@ -80,7 +80,7 @@ def plot_td_curves(data: Any) -> plt.Figure:
     use_style()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for label in data.value_error:
-        style = {"linestyle": "-" if label.endswith(" 1/k") else "--"}
+        style = {"linestyle": "-" if data.epsilon_scale[label] == 1.0 else "--"}
         band(axes[0], data.episodes, data.value_error[label], label=label, **style)
         band(axes[1], data.episodes, data.policy_loss[label], label=label, **style)
     axes[0].set_yscale("log")

@@ -3,10 +3,10 @@
 A sweep is a list of ``(config, seed)`` pairs and a top-level function ``fn(config, seed)`` returning
 plain data (arrays, dataclasses). :func:`run_jobs` runs them with ``joblib.Parallel`` and caches every
 result with ``joblib.Memory`` under the cache directory (``.cache/`` at the project root, or
-``$THESIS_CACHE_DIR``), keyed by the function, its config, its seed and the library version
-(:func:`library_fingerprint`: the release number and a hash of the library's source, so that an
-edit to an algorithm is never served stale results), so that re-running a notebook after a
-plotting change is instant.
+``$THESIS_CACHE_DIR``), keyed by the function, its config, its seed and the library version.
+That version is :func:`library_fingerprint`, the release number plus a hash of the library's
+source without its plotting code: an edited algorithm is never served stale results, and a
+re-run after a plotting change is instant.
 
 The joblib backend is the caller's choice. To take a sweep to a Dask cluster::
 

@@ -202,6 +202,7 @@ class TDCurves:
     policy_loss: dict[str, np.ndarray]
     policy_optimal: dict[str, np.ndarray]
     final_policy: dict[str, np.ndarray]  # seed 0's final greedy policy
+    epsilon_scale: dict[str, float]  # each curve's GLIE scale c (1.0: the thesis's epsilon = 1/t)
     layout: tuple[str, ...]
     cells: np.ndarray
     v_star: np.ndarray
@@ -249,6 +250,7 @@ def td_curves(profile: str | None = None, base: TDConfig = TDConfig()) -> TDCurv
         policy_loss={k: np.array([r.policy_loss for r in v]) for k, v in by_label.items()},
         policy_optimal={k: np.array([r.policy_optimal for r in v]) for k, v in by_label.items()},
         final_policy={k: v[0].final_policy for k, v in by_label.items()},
+        epsilon_scale={k: config.epsilon_scale for k, config in configs.items()},
         layout=base.layout,
         cells=world.cells,
         v_star=exact.values,
@@ -296,8 +298,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     td = td_curves(profile)
     gamma = dp.config.gamma
     final_optimal = {k: v[:, -1] for k, v in td.policy_optimal.items()}
-    thesis_runs = np.concatenate([v for k, v in final_optimal.items() if k.endswith(" 1/k")])
-    slower_runs = np.concatenate([v for k, v in final_optimal.items() if not k.endswith(" 1/k")])
+    thesis_runs = np.concatenate([v for k, v in final_optimal.items() if td.epsilon_scale[k] == 1.0])
+    slower_runs = np.concatenate([v for k, v in final_optimal.items() if td.epsilon_scale[k] != 1.0])
     return [
         judge(
             id="background/C9",
