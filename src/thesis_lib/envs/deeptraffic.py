@@ -1,0 +1,809 @@
+"""DeepTraffic, re-implemented from its documented rules (thesis 002 sec. 5.1, Figs 5.1-5.2).
+
+DeepTraffic {cite}`fridman2018deeptraffic` is the browser game of MIT 6.S094 in which a car learns to
+drive as fast as possible through dense highway traffic; thesis 002 trains FQI and DQN on it. This
+module is a clean-room re-implementation of the rules as the Part III spec states them (its sec. 3.2
+for engine 2.0, sec. 3.3 for the 1.x deltas); no code of the game is used, and agreement with the
+game is checked statistically (the do-nothing and always-decelerate medians) rather than bit for bit.
+
+One implementation of the rules, :class:`TrafficBatch`, advances B independent roads at once with
+numpy; the gymnasium environment :class:`DeepTrafficEnv` (id ``thesis_lib/DeepTraffic-v0``) is a
+view of a batch of one, so the two cannot drift apart. Randomness is counter-based
+(:func:`uniform`): every random number is a hash of (run key, frame, car, stream), so a run is the
+same whether it is simulated alone or inside a batch of 500, and the same seed gives the same
+trajectory bit for bit.
+
+Units: positions in pixels (a lane is 20 px wide, a patch 10 px long; forward is decreasing y), gas
+``a`` in [0, 2], safety factor ``c`` in [0, 2], speed ``20 c a`` mph (80 mph at most).
+
+Run ``python -m thesis_lib.envs.deeptraffic evaluate --help`` to evaluate a fixed policy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numpy as np
+
+# Geometry and population (spec sec. 3.2, EXT: the public DeepTraffic engine).
+N_LANES = 7
+N_ROWS = 70
+LANE_PX = 20.0
+PATCH_PX = 10.0
+CAR_WIDTH_PX = 15.0
+CAR_LENGTH_PX = 34.0
+N_CARS = 20
+EGO = 0
+EGO_START_LANE = 3
+EGO_ROW_PX = 525.0
+CAMERA_SPEED = 1.5
+LATERAL_STEP_PX = 20.0 / 30.0
+WRAP_TOP_PX, RESPAWN_BOTTOM_PX = -68.0, 734.0
+WRAP_BOTTOM_PX, RESPAWN_TOP_PX = 768.0, -34.0
+MPH_PER_PX_FRAME = 20.0
+MAX_MPH = 80.0
+GAS_STEP = 0.02
+_PADDED_LANES, _PADDED_ROWS = N_LANES + 2, N_ROWS + 2
+_AHEAD = np.arange(1, 5)  # the forward safety check looks 1..4 patches ahead
+_STOP_CAP = 0.5 * (_AHEAD - 1)  # c <= 0, 0.5, 1, 1.5 for a car 1, 2, 3, 4 patches ahead
+
+ENGINES = ("2.0", "1.x")
+OBSERVATIONS = ("grid", "relative", "compact")
+REWARDS = ("mph", "deeptraffic")
+
+#: Discrete(5) actions of the game, in its order.
+ACTIONS = ("noop", "accelerate", "decelerate", "left", "right")
+NOOP, ACCELERATE, DECELERATE, LEFT, RIGHT = range(5)
+
+# Streams of the counter-based generator.
+_STREAM_PLACE, _STREAM_LANE_CHANGE, _STREAM_RESPAWN_LANE, _STREAM_RESPAWN_GAS = range(4)
+_STREAM_INIT_LANE, _STREAM_INIT_GAS, _STREAM_INIT_ROW = range(4, 7)
+
+
+@dataclass(frozen=True)
+class DeepTrafficConfig:
+    """Settings of the simulator; every value is the game's (EXT) unless marked otherwise.
+
+    Parameters
+    ----------
+    engine : {"2.0", "1.x"}
+        Engine version. "2.0" (default) was live in 2020, when thesis 002 was written; "1.x" is the
+        2017 engine (actions persist over the whole decision, different gas and start state).
+    lanes_side, patches_ahead, patches_behind : int
+        The learning-input cut-out: lanes on each side of the ego, patches ahead and behind. The
+        game allows lanes_side 0-3, patches_ahead 1-50, patches_behind 0-10. Defaults (2, 20, 5) are
+        the reconstruction's (REC, spec sec. 4.2): the thesis's values are lost with its Ch. 5.
+    frames_per_decision : int
+        Frames between two decisions of the ego (30 in the game).
+    frames_per_run : int
+        Frames in one evaluation run (2000 in the game, "about 30 seconds").
+    observation : {"grid", "relative", "compact"}
+        "grid": the game's learning input, map/100 (2.0) or map/7 (1.x), column-major.
+        "relative": the reconstructed relative grid of Fig 5.4 (REC, spec sec. 4.2): each cell holds
+        the speed of the car in it minus the ego's (mph), 80 - ego speed if empty, -100 off-road;
+        then ego speed (mph), ego lane, gas and a mid-lane-change flag.
+        "compact": per lane of the cut-out, the free distance ahead and behind the ego's body
+        (patches), the speed (mph) of the car ahead and behind, and whether a car is alongside;
+        then the same four ego features (REC, the "compact features" ablation of spec sec. 4.2).
+    reward : {"mph", "deeptraffic"}
+        "mph": the mean ego speed over the decision interval; "deeptraffic": the game's
+        ``(N - 60) / 20`` with N the sum of ``c a`` over the last 30 frames (= 0.075 mph - 3).
+    """
+
+    engine: str = "2.0"
+    lanes_side: int = 2
+    patches_ahead: int = 20
+    patches_behind: int = 5
+    frames_per_decision: int = 30
+    frames_per_run: int = 2000
+    observation: str = "grid"
+    reward: str = "mph"
+
+    def __post_init__(self) -> None:
+        _check_choice("engine", self.engine, ENGINES)
+        _check_choice("observation", self.observation, OBSERVATIONS)
+        _check_choice("reward", self.reward, REWARDS)
+        _check_range("lanes_side", self.lanes_side, 0, 3)
+        _check_range("patches_ahead", self.patches_ahead, 1, 50)
+        _check_range("patches_behind", self.patches_behind, 0, 10)
+        _check_range("frames_per_decision", self.frames_per_decision, 1, 10_000)
+        _check_range("frames_per_run", self.frames_per_run, 1, 10_000_000)
+
+    @property
+    def window_lanes(self) -> int:
+        return 2 * self.lanes_side + 1
+
+    @property
+    def window_rows(self) -> int:
+        return self.patches_ahead + self.patches_behind
+
+    @property
+    def empty(self) -> float:
+        """The map value of an empty cell: 100 in engine 2.0, 7 in 1.x."""
+        return 100.0 if self.engine == "2.0" else 7.0
+
+    @property
+    def obs_dim(self) -> int:
+        if self.observation == "grid":
+            return self.window_lanes * self.window_rows
+        if self.observation == "relative":
+            return self.window_lanes * self.window_rows + 4
+        return 5 * self.window_lanes + 4
+
+    @property
+    def decisions_per_run(self) -> int:
+        """Decision frames 0, F, 2F, ... below ``frames_per_run`` (67 for 2000 frames)."""
+        return -(-self.frames_per_run // self.frames_per_decision)
+
+
+def _check_choice(name: str, value: object, allowed: Sequence[object]) -> None:
+    if value not in allowed:
+        raise ValueError(f"{name}={value!r} is not allowed; choose one of {', '.join(map(repr, allowed))}")
+
+
+def _check_range(name: str, value: object, low: int, high: int) -> None:
+    if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or not low <= value <= high:
+        raise ValueError(f"{name}={value!r} must be an integer in [{low}, {high}]")
+
+
+# ----------------------------------------------------------------------------------------------
+# Counter-based randomness.
+
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+
+
+def _mix(z: np.ndarray) -> np.ndarray:
+    """The SplitMix64 finaliser: a bijective avalanche hash of 64-bit words."""
+    z = z ^ (z >> np.uint64(30))
+    z = z * _M1
+    z = z ^ (z >> np.uint64(27))
+    z = z * _M2
+    return z ^ (z >> np.uint64(31))
+
+
+def uniform(keys: np.ndarray, frame: int, stream: int, slots: np.ndarray | int = 0) -> np.ndarray:
+    """Uniform numbers in [0, 1), one per (run key, slot), for a given frame and stream.
+
+    ``keys`` has one 64-bit key per run (shape ``(B,)`` or broadcastable against ``slots``).
+    """
+    counter = (np.uint64(frame) * np.uint64(1 << 12) + np.asarray(slots, dtype=np.uint64)) * np.uint64(16)
+    counter = counter + np.uint64(stream)
+    with np.errstate(over="ignore"):
+        z = _mix(keys + _mix(counter * _GOLDEN + np.uint64(1)))
+    return (z >> np.uint64(11)).astype(np.float64) * (1.0 / (1 << 53))
+
+
+def run_keys(seed: int, runs: int) -> np.ndarray:
+    """``runs`` independent 64-bit run keys from one integer seed (via ``numpy.random.SeedSequence``)."""
+    if runs < 1:
+        raise ValueError(f"runs={runs!r} must be at least 1")
+    return np.random.SeedSequence(seed).generate_state(runs, dtype=np.uint64)
+
+
+# ----------------------------------------------------------------------------------------------
+# The simulator.
+
+
+@dataclass
+class TrafficBatch:
+    """B independent DeepTraffic roads advanced together; the one implementation of the rules.
+
+    Call :meth:`reset`, then :meth:`decide` with one action per road at each decision frame.
+    State arrays have shape ``(B, 20)`` (car 0 is the ego): ``x``, ``y`` (px, the front bumper),
+    ``lane``, ``gas`` (a), ``safety`` (c). ``grid`` is the stamped map, shape ``(B, 7, 70)``.
+    """
+
+    config: DeepTrafficConfig
+    keys: np.ndarray
+    frame: int = 0
+    x: np.ndarray = field(init=False, repr=False)
+    y: np.ndarray = field(init=False, repr=False)
+    lane: np.ndarray = field(init=False, repr=False)
+    gas: np.ndarray = field(init=False, repr=False)
+    safety: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self.keys = np.atleast_1d(np.asarray(self.keys, dtype=np.uint64))
+        if self.keys.ndim != 1:
+            raise ValueError("keys must be a 1-D array of run keys")
+        b = self.n_runs
+        self._rows = np.arange(b)
+        self._padded = np.zeros((b, _PADDED_LANES, _PADDED_ROWS))
+        self._stamp_ids = np.repeat(np.arange(1, b * N_CARS + 1), 8)
+        self._slots = np.arange(N_CARS, dtype=np.uint64)[None, :]
+        self._action = np.zeros(b, dtype=np.int64)
+        self.reset()
+
+    @property
+    def n_runs(self) -> int:
+        return len(self.keys)
+
+    # --- reset ---------------------------------------------------------------------------------
+
+    def reset(self) -> np.ndarray:
+        """Place the cars (spec sec. 3.2 "initial placement"), run frame 0, return the observation."""
+        b = self.n_runs
+        self.frame = 0
+        self.scroll = np.full(b, CAMERA_SPEED)
+        self.safety = np.full((b, N_CARS), 2.0)
+        self.speed_sum = np.zeros(b)  # sum of the ego's c a over the run
+        self.interval_sum = np.zeros(b)  # N of the game: sum of c a since the last decision
+        self.passed = np.zeros(b, dtype=np.int64)
+        self._action = np.zeros(b, dtype=np.int64)
+        self.last_lane_change_ok = np.zeros(b, dtype=bool)
+        if self.config.engine == "2.0":
+            self._place_2_0()
+        else:
+            self._place_1_x()
+        self.x = LANE_PX * self.lane + 4.0
+        self._ahead = self.y < self.y[:, :1]
+        self._step_frame()
+        return self.observe()
+
+    def _place_2_0(self) -> None:
+        """Engine 2.0: ego in lane 3 at y = 525 with a = 2; others on free cells, spaced."""
+        b = self.n_runs
+        free = np.ones((b, N_LANES, N_ROWS), dtype=bool)
+        lane = np.empty((b, N_CARS), dtype=np.int64)
+        row = np.empty((b, N_CARS), dtype=np.int64)
+        lane[:, EGO], row[:, EGO] = EGO_START_LANE, int(EGO_ROW_PX // PATCH_PX)
+        cells = np.arange(N_LANES * N_ROWS, dtype=np.uint64)[None, :]
+        for car in range(N_CARS):
+            if car > EGO:
+                u = uniform(self.keys[:, None], car, _STREAM_PLACE, cells)
+                u[~free.reshape(b, -1)] = -1.0
+                choice = np.argmax(u, axis=1)
+                lane[:, car], row[:, car] = np.divmod(choice, N_ROWS)
+            band = np.arange(-4, 12)[None, :] + row[:, car : car + 1]
+            valid = (band >= 0) & (band < N_ROWS)
+            runs = np.broadcast_to(self._rows[:, None], band.shape)
+            free[runs[valid], np.broadcast_to(lane[:, car : car + 1], band.shape)[valid], band[valid]] = False
+        self.lane = lane
+        self.y = row * PATCH_PX
+        self.y[:, EGO] = EGO_ROW_PX
+        self.gas = self._game_gas(uniform(self.keys[:, None], 0, _STREAM_INIT_GAS, self._slots))
+        self.gas[:, EGO] = 2.0
+
+    def _place_1_x(self) -> None:
+        """Engine 1.x: every car, ego included, in a random lane and row, c = 1, no spacing."""
+        u_lane = uniform(self.keys[:, None], 0, _STREAM_INIT_LANE, self._slots)
+        u_row = uniform(self.keys[:, None], 0, _STREAM_INIT_ROW, self._slots)
+        self.lane = np.minimum((u_lane * N_LANES).astype(np.int64), N_LANES - 1)
+        self.y = np.floor(u_row * N_ROWS) * PATCH_PX
+        self.gas = self._game_gas(uniform(self.keys[:, None], 0, _STREAM_INIT_GAS, self._slots))
+        self.safety[:] = 1.0
+
+    def _game_gas(self, u: np.ndarray) -> np.ndarray:
+        """Gas of a game car: 1 + 0.35 U in engine 2.0 (40-54 mph), 1 + 0.7 U in 1.x (40-68 mph)."""
+        spread = 0.35 if self.config.engine == "2.0" else 0.7
+        return 1.0 + spread * u
+
+    # --- one frame -----------------------------------------------------------------------------
+
+    def _step_frame(self) -> None:
+        """One frame of the game loop, in the order of spec sec. 3.2 (steps 1-8)."""
+        cfg = self.config
+        ca = self.safety * self.gas
+        # 1. move every car with the camera scroll, ease laterally toward its lane, wrap around.
+        self.y -= ca - self.scroll[:, None]
+        dx = LANE_PX * self.lane + 4.0 - self.x
+        self.x += np.clip(dx, -LATERAL_STEP_PX, LATERAL_STEP_PX)
+        self._wrap()
+        # 2. the camera keeps the ego near row 52.5.
+        self.scroll = CAMERA_SPEED - (self.y[:, EGO] - EGO_ROW_PX)
+        self._count_passes()
+        # ... and the map is stamped with every car's c a (last car index wins a shared cell).
+        footprint = self._footprint()
+        self._stamp(ca, footprint)
+        # 3. forward safety system of every car.
+        self.safety = self._forward_safety()
+        # 4. random lane changes of the game cars.
+        self._random_lane_changes()
+        # 6. restamp the ego (10 x its speed in engine 1.x, so that its cut-out shows it).
+        ego_ca = self.safety[:, EGO] * self.gas[:, EGO]
+        self._stamp_ego(ego_ca if cfg.engine == "2.0" else 10.0 * ego_ca, footprint)
+        # 7. accumulate the ego's speed.
+        self.speed_sum += ego_ca
+        self.interval_sum += ego_ca
+
+    def _wrap(self) -> None:
+        """Endless traffic: a game car leaving the map re-enters at the other end, new lane and gas."""
+        top = self.y < WRAP_TOP_PX
+        bottom = self.y > WRAP_BOTTOM_PX
+        top[:, EGO] = bottom[:, EGO] = False
+        wrapped = top | bottom
+        if not wrapped.any():
+            return
+        self.y[top] = RESPAWN_BOTTOM_PX
+        self.y[bottom] = RESPAWN_TOP_PX
+        runs, cars = np.nonzero(wrapped)
+        slots = cars.astype(np.uint64)
+        u_lane = uniform(self.keys[runs], self.frame, _STREAM_RESPAWN_LANE, slots)
+        u_gas = uniform(self.keys[runs], self.frame, _STREAM_RESPAWN_GAS, slots)
+        lane = np.minimum((u_lane * N_LANES).astype(np.int64), N_LANES - 1)
+        self.lane[runs, cars] = lane
+        self.x[runs, cars] = LANE_PX * lane + 4.0
+        self.gas[runs, cars] = self._game_gas(u_gas)
+        self._ahead[runs, cars] = self.y[runs, cars] < self.y[runs, EGO]
+
+    def _count_passes(self) -> None:
+        """Net number of cars the ego overtook (game cars going from ahead of it to behind it)."""
+        ahead = self.y < self.y[:, :1]
+        ahead[:, EGO] = False
+        self.passed += (self._ahead & ~ahead).sum(axis=1) - (~self._ahead & ahead).sum(axis=1)
+        self._ahead = ahead
+
+    # The map is kept with a margin: one off-road lane (value 0) on each side, and one row above
+    # and below the 70 visible ones, reset to empty after stamping, since the game reads cells off
+    # the map as empty. Lanes and rows beyond are clipped into the margin, so every lookup is a
+    # plain gather.
+
+    def _cell(self, runs: np.ndarray, lanes: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """Flat index into the padded map of (run, lane, row), for any lane and row."""
+        lanes = np.clip(lanes, -1, N_LANES) + 1
+        rows = np.clip(rows, -1, N_ROWS) + 1
+        return (runs * _PADDED_LANES + lanes) * _PADDED_ROWS + rows
+
+    def _footprint(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lanes (B, C, 2) and rows (B, C, 4) of each car's stamp: columns x and x + 10, rows y..y+30."""
+        lanes = np.floor(np.stack([self.x, self.x + 10.0], axis=-1) / LANE_PX).astype(np.int64)
+        rows = np.floor(self.y / PATCH_PX).astype(np.int64)[..., None] + np.arange(4)
+        return lanes, rows
+
+    def _stamp(self, ca: np.ndarray, footprint: tuple[np.ndarray, np.ndarray]) -> None:
+        """Stamp every car's footprint with its c a; a cell two cars share keeps the higher car index."""
+        lanes, rows = footprint
+        runs = self._rows[:, None, None, None]
+        cells = self._cell(runs, lanes[..., :, None], rows[..., None, :])
+        owner = np.zeros(self._padded.size, dtype=np.int64)  # 0: nobody; car g of the batch is g + 1
+        np.maximum.at(owner, cells.ravel(), self._stamp_ids)
+        values = np.concatenate([[self.config.empty], ca.ravel()])
+        self._padded = values[owner].reshape(self._padded.shape)
+        self._padded[:, 0] = self._padded[:, -1] = 0.0
+        self._padded[:, 1:-1, 0] = self._padded[:, 1:-1, -1] = self.config.empty
+
+    def _stamp_ego(self, value: np.ndarray, footprint: tuple[np.ndarray, np.ndarray]) -> None:
+        lanes, rows = footprint
+        cells = self._cell(self._rows[:, None, None], lanes[:, EGO, :, None], rows[:, EGO, None, :])
+        on_map = (rows[:, EGO, None, :] >= 0) & (rows[:, EGO, None, :] < N_ROWS) & np.ones((1, 2, 1), bool)
+        self._padded.ravel()[cells[on_map]] = np.broadcast_to(value[:, None, None], cells.shape)[on_map]
+
+    @property
+    def grid(self) -> np.ndarray:
+        """The stamped map of the 7 lanes x 70 rows, shape (B, 7, 70) (a view)."""
+        return self._padded[:, 1:-1, 1:-1]
+
+    def read(self, runs: np.ndarray, lanes: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """Map values at (run, lane, row): off-road lanes read 0, rows off the map read empty."""
+        return self._padded.ravel()[self._cell(runs, lanes, rows)]
+
+    def _forward_safety(self) -> np.ndarray:
+        """Safety factor c of every car: slow down for a car up to 4 patches ahead, never outrun it."""
+        centre = np.floor((self.x + CAR_WIDTH_PX / 2) / LANE_PX).astype(np.int64)
+        rows = np.floor(self.y / PATCH_PX).astype(np.int64)[..., None] - _AHEAD
+        lead = self.read(self._rows[:, None, None], centre[..., None], rows)
+        occupied = lead < self.config.empty
+        with np.errstate(divide="ignore", invalid="ignore"):
+            follow = lead / self.gas[..., None]  # a = 0 gives inf or nan: no cap from the car ahead
+        cap = np.where(occupied, np.fmin(_STOP_CAP, follow), 2.0)
+        return cap.min(axis=-1)
+
+    def lane_change_allowed(self, runs: np.ndarray, cars: np.ndarray, direction: np.ndarray) -> np.ndarray:
+        """The lateral safety check (spec sec. 3.2) for the listed (run, car, +-1) lane changes.
+
+        Allowed only when the car is not mid-change and every target-lane cell from about 3 a
+        patches ahead of its front bumper to 3 patches behind it is empty (off-road reads 0).
+        """
+        lane = self.lane[runs, cars]
+        x, y, gas = self.x[runs, cars], self.y[runs, cars], self.gas[runs, cars]
+        settled = np.abs(x - (LANE_PX * lane + 4.0)) < 0.5
+        h = -3.0 * gas[:, None] + np.arange(10)
+        rows = np.floor(y[:, None] / PATCH_PX + h).astype(np.int64)
+        cells = self.read(runs[:, None], (lane + direction)[:, None], rows)
+        clear = ((cells == self.config.empty) | (h >= 4)).all(axis=1)
+        return settled & clear
+
+    def _random_lane_changes(self) -> None:
+        """Each game car tries a lane change with probability 0.01 - 0.004 c per frame."""
+        p = 0.01 - 0.004 * self.safety
+        u = uniform(self.keys[:, None], self.frame, _STREAM_LANE_CHANGE, self._slots)
+        attempt = u < p
+        attempt[:, EGO] = False
+        if not attempt.any():
+            return
+        runs, cars = np.nonzero(attempt)
+        direction = np.where(u[runs, cars] < p[runs, cars] / 2, -1, 1)
+        ok = self.lane_change_allowed(runs, cars, direction)
+        accepted = np.nonzero(ok)[0]
+        keep = _first_claims(runs[accepted], self.lane[runs, cars][accepted] + direction[accepted], self.y[runs, cars][accepted])
+        ok[accepted[~keep]] = False
+        self.lane[runs[ok], cars[ok]] += direction[ok]
+
+    # --- decisions -----------------------------------------------------------------------------
+
+    def _apply_gas(self, action: np.ndarray) -> None:
+        up = (action == ACCELERATE) & (self.gas[:, EGO] < 2.0)
+        down = (action == DECELERATE) & (self.gas[:, EGO] > 0.0)
+        self.gas[:, EGO] = np.clip(self.gas[:, EGO] + GAS_STEP * (up.astype(float) - down), 0.0, 2.0)
+
+    def _apply_lane_change(self, action: np.ndarray) -> None:
+        direction = np.where(action == LEFT, -1, np.where(action == RIGHT, 1, 0))
+        runs = np.nonzero(direction)[0]
+        ok = self.lane_change_allowed(runs, np.zeros_like(runs), direction[runs])
+        self.lane[runs[ok], EGO] += direction[runs][ok]
+        self.last_lane_change_ok[:] = False
+        self.last_lane_change_ok[runs[ok]] = True
+
+    def decide(self, actions: np.ndarray | int) -> tuple[np.ndarray, np.ndarray]:
+        """Apply the ego's action in every road, then run frames up to the next decision frame.
+
+        Returns the observation at that frame and the reward of the interval: the mean ego speed
+        in mph (``reward="mph"``) or the game's ``(N - 60) / 20``. In engine 2.0 the action acts
+        once; in 1.x accelerate and decelerate act on every frame of the interval.
+        """
+        action = np.broadcast_to(np.asarray(actions, dtype=np.int64), (self.n_runs,))
+        if ((action < 0) | (action >= len(ACTIONS))).any():
+            raise ValueError(f"actions must be integers in [0, {len(ACTIONS) - 1}] ({', '.join(ACTIONS)})")
+        self._action = action.copy()
+        self.interval_sum[:] = 0.0
+        self._apply_gas(action)
+        self._apply_lane_change(action)
+        frames = 0
+        while True:
+            self.frame += 1
+            frames += 1
+            self._step_frame()
+            if self.frame % self.config.frames_per_decision == 0 or self.frame >= self.config.frames_per_run - 1:
+                break
+            if self.config.engine == "1.x":
+                self._apply_gas(action)
+        return self.observe(), self._reward(frames)
+
+    def _reward(self, frames: int) -> np.ndarray:
+        if self.config.reward == "mph":
+            return MPH_PER_PX_FRAME * self.interval_sum / frames
+        return (self.interval_sum - 60.0) / 20.0
+
+    @property
+    def run_over(self) -> bool:
+        """True once the last frame of the run (``frames_per_run - 1``) has been simulated."""
+        return self.frame >= self.config.frames_per_run - 1
+
+    @property
+    def ego_mph(self) -> np.ndarray:
+        return MPH_PER_PX_FRAME * self.safety[:, EGO] * self.gas[:, EGO]
+
+    @property
+    def mid_lane_change(self) -> np.ndarray:
+        return np.abs(self.x[:, EGO] - (LANE_PX * self.lane[:, EGO] + 4.0)) >= 0.5
+
+    def run_mph(self) -> np.ndarray:
+        """The game's per-run score so far: mean ego speed over the frames, truncated to 0.01 mph."""
+        mean = MPH_PER_PX_FRAME * self.speed_sum / (self.frame + 1)
+        return np.floor(mean * 100.0 + 1e-9) / 100.0
+
+    # --- observations --------------------------------------------------------------------------
+
+    def window(self) -> np.ndarray:
+        """The learning-input cut-out of the raw map, shape (B, patches, lanes); off-road is 0."""
+        cfg = self.config
+        lanes = self.lane[:, EGO, None, None] + np.arange(-cfg.lanes_side, cfg.lanes_side + 1)[None, None, :]
+        rows = np.floor(self.y[:, EGO] / PATCH_PX).astype(np.int64)[:, None, None] + np.arange(
+            -cfg.patches_ahead, cfg.patches_behind
+        )[None, :, None]
+        return self.read(self._rows[:, None, None], lanes, rows)
+
+    def ego_features(self) -> np.ndarray:
+        """Ego speed (mph), lane, gas and mid-lane-change flag, shape (B, 4)."""
+        return np.stack(
+            [self.ego_mph, self.lane[:, EGO].astype(float), self.gas[:, EGO], self.mid_lane_change.astype(float)],
+            axis=1,
+        )
+
+    def observe(self) -> np.ndarray:
+        """The ego's observation in every road, shape (B, obs_dim), float32."""
+        return encode(self.window(), self.ego_features(), self.config).astype(np.float32)
+
+
+def encode(window: np.ndarray, ego: np.ndarray, config: DeepTrafficConfig) -> np.ndarray:
+    """Encode raw cut-outs (B, patches, lanes) and ego features (B, 4) as ``config.observation``.
+
+    Kept apart from the simulator so that a batch stored with its raw windows can be re-encoded
+    without simulating again (spec sec. 4.3). Off-road lanes are known from the ego's lane, so a
+    stopped car (whose cells hold 0, like off-road cells in the game's grid) is still a car here.
+    """
+    b = window.shape[0]
+    empty = config.empty
+    if config.observation == "grid":
+        return (window / empty).reshape(b, -1)
+    ego_mph, ego_lane = ego[:, :1], ego[:, 1:2].astype(np.int64)
+    lanes = ego_lane + np.arange(-config.lanes_side, config.lanes_side + 1)[None, :]
+    off_road = np.broadcast_to(((lanes < 0) | (lanes >= N_LANES))[:, None, :], window.shape)
+    occupied = (window != empty) & ~off_road
+    if config.engine == "1.x":
+        window = np.where(window > 4.0, window / 10.0, window)  # the ego's own 10x stamp
+    car_mph = MPH_PER_PX_FRAME * window
+    if config.observation == "relative":
+        cells = np.where(occupied, car_mph - ego_mph[:, :, None], MAX_MPH - ego_mph[:, :, None])
+        cells = np.where(off_road, -100.0, cells)
+        return np.concatenate([cells.reshape(b, -1), ego], axis=1)
+    # compact: per lane, the nearest car ahead and behind the ego's body, and whether one is alongside.
+    ahead = config.patches_ahead
+    ahead_body = ahead + 4  # the ego's own four rows
+    free_ahead, mph_ahead = _nearest(occupied[:, :ahead][:, ::-1], car_mph[:, :ahead][:, ::-1])
+    free_behind, mph_behind = _nearest(occupied[:, ahead_body:], car_mph[:, ahead_body:])
+    alongside = occupied[:, ahead:ahead_body].any(axis=1).astype(float)
+    road = ~off_road[:, 0, :]
+    features = [np.where(road, f, 0.0) for f in (free_ahead, mph_ahead, free_behind, mph_behind)]
+    return np.concatenate([*features, np.where(road, alongside, 1.0), ego], axis=1)
+
+
+def _nearest(occupied: np.ndarray, mph: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Free patches before the first occupied row of each lane (all of them if none) and that car's mph.
+
+    Rows are ordered outward from the ego; an empty lane reports the full depth and 80 mph.
+    """
+    b, depth, lanes = occupied.shape
+    if depth == 0:
+        return np.zeros((b, lanes)), np.full((b, lanes), MAX_MPH)
+    hit = occupied.any(axis=1)
+    first = np.argmax(occupied, axis=1)
+    distance = np.where(hit, first, depth).astype(float)
+    speed = np.where(hit, np.take_along_axis(mph, first[:, None, :], axis=1)[:, 0], MAX_MPH)
+    return distance, speed
+
+
+def _first_claims(runs: np.ndarray, lanes: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Among accepted lane changes of one frame, reject a later one aiming at a cell band already claimed.
+
+    Two cars that pass the lateral check on the same frame read the same map, so both could move
+    into the same gap of the lane between them; the first (lowest car index) keeps it.
+    """
+    keep = np.ones(len(runs), dtype=bool)
+    for j in range(1, len(runs)):
+        earlier = (runs[:j] == runs[j]) & (lanes[:j] == lanes[j]) & keep[:j]
+        keep[j] = not (earlier & (np.abs(y[:j] - y[j]) < 7 * PATCH_PX)).any()
+    return keep
+
+
+# ----------------------------------------------------------------------------------------------
+# Policies and the evaluation protocol.
+
+#: A policy maps a batch of observations (B, obs_dim) to one action per road, shape (B,).
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
+def fixed_policy(name: str, *, seed: int = 0) -> Policy:
+    """One of the baseline policies: an action repeated (``noop``, ``accelerate``, ``decelerate``,
+    ``left``, ``right``) or ``random`` (uniform over the five actions, seeded)."""
+    if name == "random":
+        rng = np.random.default_rng(seed)
+        return lambda obs: rng.integers(0, len(ACTIONS), size=len(obs))
+    if name not in ACTIONS:
+        raise ValueError(f"policy={name!r} is not allowed; choose one of random, {', '.join(ACTIONS)}")
+    action = ACTIONS.index(name)
+    return lambda obs: np.full(len(obs), action, dtype=np.int64)
+
+
+def gap_seeking_policy(config: DeepTrafficConfig) -> Policy:
+    """A hand-written baseline (REC, spec sec. 4.5): move to an adjacent lane with a longer free gap.
+
+    It reads the ``compact`` observation: when a neighbouring lane has more free patches ahead
+    (by more than one) and no car alongside, it steers there, else it does nothing (the ego starts
+    at full gas).
+    """
+    if config.observation != "compact":
+        raise ValueError(f"the gap-seeking policy reads observation='compact', not {config.observation!r}")
+    lanes, centre = config.window_lanes, config.lanes_side
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        free_ahead, alongside = obs[:, :lanes], obs[:, 4 * lanes : 5 * lanes]
+        action = np.full(len(obs), NOOP)
+        best = free_ahead[:, centre].copy()
+        for offset, move in ((-1, LEFT), (1, RIGHT)):
+            if not 0 <= centre + offset < lanes:
+                continue
+            better = (alongside[:, centre + offset] == 0) & (free_ahead[:, centre + offset] > best + 1)
+            action = np.where(better, move, action)
+            best = np.where(better, free_ahead[:, centre + offset], best)
+        return action
+
+    return policy
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Per-run scores (mean ego mph over the run's frames, truncated to 0.01 as the game does)."""
+
+    runs_mph: np.ndarray
+
+    @property
+    def mean(self) -> float:
+        return float(np.mean(self.runs_mph))
+
+    @property
+    def sd(self) -> float:
+        return float(np.std(self.runs_mph, ddof=1)) if len(self.runs_mph) > 1 else 0.0
+
+    @property
+    def median(self) -> float:
+        """The official DeepTraffic score."""
+        return float(np.median(self.runs_mph))
+
+    def summary(self) -> dict[str, float | int]:
+        return {"mean": self.mean, "sd": self.sd, "median": self.median, "runs": len(self.runs_mph)}
+
+
+EVALUATION_SEED = 20_200_606  # REC: one fixed seed set shared by every policy (common random numbers)
+
+
+def evaluate(
+    policy: Policy,
+    config: DeepTrafficConfig = DeepTrafficConfig(),
+    *,
+    runs: int = 500,
+    seed: int = EVALUATION_SEED,
+    batch_size: int = 500,
+) -> Evaluation:
+    """The DeepTraffic evaluation protocol: ``runs`` runs of ``config.frames_per_run`` frames.
+
+    The policy is called once per decision frame on the observations of every road at once. A
+    run's score is its mean ego speed in mph over all its frames; the game reports the median over
+    500 runs of 2000 frames, thesis 002 (Fig 5.5) the mean and standard deviation.
+    """
+    keys = run_keys(seed, runs)
+    scores = []
+    for start in range(0, runs, batch_size):
+        batch = TrafficBatch(config, keys[start : start + batch_size])
+        obs = batch.observe()
+        while not batch.run_over:
+            obs, _ = batch.decide(np.asarray(policy(obs)))
+        scores.append(batch.run_mph())
+    return Evaluation(np.concatenate(scores))
+
+
+# ----------------------------------------------------------------------------------------------
+# The gymnasium view.
+
+
+class DeepTrafficEnv(gym.Env):
+    """DeepTraffic as a gymnasium environment: a view of a :class:`TrafficBatch` of one road.
+
+    One step is one decision: the action acts, then the game runs ``frames_per_decision`` frames.
+    The reward is the mean speed (mph) over those frames (or the game's affine version). There are
+    no terminal states (the safety system rules out collisions); an episode is truncated when
+    another full decision interval would not fit in ``frames_per_run`` frames: 66 steps for 2000.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(self, render_mode: str | None = None, **settings: object) -> None:
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode={render_mode!r} is not allowed; choose None or 'rgb_array'")
+        self.config = DeepTrafficConfig(**settings)  # type: ignore[arg-type]
+        self.render_mode = render_mode
+        self.action_space = gym.spaces.Discrete(len(ACTIONS))
+        low, high = _observation_bounds(self.config)
+        self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
+        self._batch: TrafficBatch | None = None
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        key = self.np_random.integers(0, 2**63, dtype=np.uint64)
+        self._batch = TrafficBatch(self.config, np.array([key], dtype=np.uint64))
+        return self._batch.observe()[0], self._info()
+
+    def step(self, action):
+        if self._batch is None:
+            raise RuntimeError("call reset() before step()")
+        if not self.action_space.contains(action):
+            raise ValueError(f"action {action!r} is not in {self.action_space}")
+        obs, reward = self._batch.decide(int(action))
+        frames_left = self.config.frames_per_run - 1 - self._batch.frame
+        truncated = frames_left < self.config.frames_per_decision
+        return obs[0], float(reward[0]), False, truncated, self._info()
+
+    def _info(self) -> dict:
+        batch = self._batch
+        assert batch is not None
+        return {
+            "mph": float(batch.ego_mph[0]),
+            "lane": int(batch.lane[0, EGO]),
+            "gas": float(batch.gas[0, EGO]),
+            "c": float(batch.safety[0, EGO]),
+            "lane_change_ok": bool(batch.last_lane_change_ok[0]),
+            "passed": int(batch.passed[0]),
+            "frame": int(batch.frame),
+        }
+
+    @property
+    def batch(self) -> TrafficBatch:
+        """The underlying batch of one road (for rendering and inspection)."""
+        if self._batch is None:
+            raise RuntimeError("call reset() first")
+        return self._batch
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from thesis_lib.envs.deeptraffic_render import render_road
+
+        return render_road(self.batch, 0)
+
+
+def _observation_bounds(config: DeepTrafficConfig) -> tuple[np.ndarray, np.ndarray]:
+    n = config.obs_dim
+    if config.observation == "grid":
+        high = 10.0 * MAX_MPH / MPH_PER_PX_FRAME / config.empty  # the 1.x ego stamp is 10 x c a
+        return np.zeros(n, np.float32), np.full(n, max(1.0, high), np.float32)
+    ego_low = np.array([0.0, 0.0, 0.0, 0.0], np.float32)
+    ego_high = np.array([MAX_MPH, N_LANES - 1, 2.0, 1.0], np.float32)
+    if config.observation == "relative":
+        cells = config.window_lanes * config.window_rows
+        return (
+            np.concatenate([np.full(cells, -100.0, np.float32), ego_low]),
+            np.concatenate([np.full(cells, MAX_MPH, np.float32), ego_high]),
+        )
+    lanes = config.window_lanes
+    depth = max(config.patches_ahead, config.patches_behind)
+    high = np.concatenate([np.tile([depth, MAX_MPH, depth, MAX_MPH], 1).repeat(lanes), np.ones(lanes)])
+    return np.concatenate([np.zeros(5 * lanes, np.float32), ego_low]), np.concatenate([high, ego_high]).astype(np.float32)
+
+
+gym.register(id="thesis_lib/DeepTraffic-v0", entry_point="thesis_lib.envs.deeptraffic:DeepTrafficEnv")
+
+
+# ----------------------------------------------------------------------------------------------
+# Command line.
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m thesis_lib.envs.deeptraffic", description=__doc__.split("\n")[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    ev = commands.add_parser("evaluate", help="evaluate a fixed policy with the game's protocol")
+    ev.add_argument("--policy", choices=("random", *ACTIONS), default="noop")
+    ev.add_argument("--runs", type=int, default=500)
+    ev.add_argument("--frames", type=int, default=2000, help="frames per run")
+    ev.add_argument("--engine", choices=ENGINES, default="2.0")
+    ev.add_argument("--lanes-side", type=int, default=1)
+    ev.add_argument("--patches-ahead", type=int, default=10)
+    ev.add_argument("--patches-behind", type=int, default=0)
+    ev.add_argument("--seed", type=int, default=EVALUATION_SEED)
+    ev.add_argument("--json", action="store_true", help="print one JSON object")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        config = DeepTrafficConfig(
+            engine=args.engine,
+            lanes_side=args.lanes_side,
+            patches_ahead=args.patches_ahead,
+            patches_behind=args.patches_behind,
+            frames_per_run=args.frames,
+        )
+        result = evaluate(fixed_policy(args.policy, seed=args.seed), config, runs=args.runs, seed=args.seed)
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    summary = result.summary()
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(
+            f"{args.policy}: mean {summary['mean']:.2f} mph, sd {summary['sd']:.2f}, "
+            f"median {summary['median']:.2f} over {summary['runs']} runs of {args.frames} frames"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
