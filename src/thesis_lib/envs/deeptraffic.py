@@ -48,7 +48,8 @@ WRAP_BOTTOM_PX, RESPAWN_TOP_PX = 768.0, -34.0
 MPH_PER_PX_FRAME = 20.0
 MAX_MPH = 80.0
 GAS_STEP = 0.02
-_PADDED_LANES, _PADDED_ROWS = N_LANES + 2, N_ROWS + 2
+_FIRST_ROW, _LAST_ROW = -8, 79  # rows a car can cover between entering and wrapping
+_PADDED_LANES, _PADDED_ROWS = N_LANES + 2, _LAST_ROW - _FIRST_ROW + 3
 _AHEAD = np.arange(1, 5)  # the forward safety check looks 1..4 patches ahead
 _STOP_CAP = 0.5 * (_AHEAD - 1)  # c <= 0, 0.5, 1, 1.5 for a car 1, 2, 3, 4 patches ahead
 
@@ -216,7 +217,7 @@ class TrafficBatch:
         b = self.n_runs
         self._rows = np.arange(b)
         self._padded = np.zeros((b, _PADDED_LANES, _PADDED_ROWS))
-        self._stamp_ids = np.repeat(np.arange(1, b * N_CARS + 1), 8)
+        self._stamp_ids = np.repeat(np.arange(1, b * N_CARS + 1), 12)
         self._slots = np.arange(N_CARS, dtype=np.uint64)[None, :]
         self._action = np.zeros(b, dtype=np.int64)
         self.reset()
@@ -314,24 +315,41 @@ class TrafficBatch:
         self.interval_sum += ego_ca
 
     def _wrap(self) -> None:
-        """Endless traffic: a game car leaving the map re-enters at the other end, new lane and gas."""
+        """Endless traffic: a game car leaving the road re-enters at the other end, new lane and gas.
+
+        The lane is drawn uniformly among those whose entry is free (REC: the rules draw it among
+        all seven, which can drop a car onto another one just off the screen); when no lane is free,
+        or another car of the same road enters at the same end on the same frame, the car waits a
+        frame and tries again.
+        """
         top = self.y < WRAP_TOP_PX
         bottom = self.y > WRAP_BOTTOM_PX
         top[:, EGO] = bottom[:, EGO] = False
-        wrapped = top | bottom
-        if not wrapped.any():
+        runs, cars = np.nonzero(top | bottom)
+        if len(runs) == 0:
             return
-        self.y[top] = RESPAWN_BOTTOM_PX
-        self.y[bottom] = RESPAWN_TOP_PX
-        runs, cars = np.nonzero(wrapped)
+        entry = np.where(top[runs, cars], RESPAWN_BOTTOM_PX, RESPAWN_TOP_PX)
+        first = np.ones(len(runs), dtype=bool)  # one entry per road and end per frame
+        first[1:] = (runs[1:] != runs[:-1]) | (entry[1:] != entry[:-1])
+        lane_left = LANE_PX * np.arange(N_LANES) + 4.0
+        x_overlap = np.abs(self.x[runs][:, :, None] - lane_left) < CAR_WIDTH_PX
+        x_overlap |= self.lane[runs][:, :, None] == np.arange(N_LANES)  # lanes being moved into
+        y_overlap = np.abs(self.y[runs] - entry[:, None]) < CAR_LENGTH_PX + PATCH_PX
+        y_overlap[np.arange(len(runs)), cars] = False
+        free = ~(x_overlap & y_overlap[:, :, None]).any(axis=1)
+        n_free = free.sum(axis=1)
+        go = first & (n_free > 0)
+        runs, cars, entry, free, n_free = runs[go], cars[go], entry[go], free[go], n_free[go]
         slots = cars.astype(np.uint64)
         u_lane = uniform(self.keys[runs], self.frame, _STREAM_RESPAWN_LANE, slots)
         u_gas = uniform(self.keys[runs], self.frame, _STREAM_RESPAWN_GAS, slots)
-        lane = np.minimum((u_lane * N_LANES).astype(np.int64), N_LANES - 1)
+        pick = np.minimum((u_lane * n_free).astype(np.int64), n_free - 1)
+        lane = np.argmax(np.cumsum(free, axis=1) > pick[:, None], axis=1)
+        self.y[runs, cars] = entry
         self.lane[runs, cars] = lane
         self.x[runs, cars] = LANE_PX * lane + 4.0
         self.gas[runs, cars] = self._game_gas(u_gas)
-        self._ahead[runs, cars] = self.y[runs, cars] < self.y[runs, EGO]
+        self._ahead[runs, cars] = entry < self.y[runs, EGO]
 
     def _count_passes(self) -> None:
         """Net number of cars the ego overtook (game cars going from ahead of it to behind it)."""
@@ -340,20 +358,28 @@ class TrafficBatch:
         self.passed += (self._ahead & ~ahead).sum(axis=1) - (~self._ahead & ahead).sum(axis=1)
         self._ahead = ahead
 
-    # The map is kept with a margin: one off-road lane (value 0) on each side, and one row above
-    # and below the 70 visible ones, reset to empty after stamping, since the game reads cells off
-    # the map as empty. Lanes and rows beyond are clipped into the margin, so every lookup is a
-    # plain gather.
+    # The map covers the whole stretch a car can be on before it wraps, rows -8..79 (the screen
+    # shows rows 0..69), so cars just off the screen see each other too (REC: the game keeps only
+    # the 70 visible rows, and cars off the screen can run into each other). A margin of one
+    # off-road lane (value 0) on each side and one empty row at each end takes every lookup
+    # beyond, so that each is a plain gather.
 
     def _cell(self, runs: np.ndarray, lanes: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """Flat index into the padded map of (run, lane, row), for any lane and row."""
         lanes = np.clip(lanes, -1, N_LANES) + 1
-        rows = np.clip(rows, -1, N_ROWS) + 1
+        rows = np.clip(rows, _FIRST_ROW - 1, _LAST_ROW + 1) + 1 - _FIRST_ROW
         return (runs * _PADDED_LANES + lanes) * _PADDED_ROWS + rows
 
     def _footprint(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lanes (B, C, 2) and rows (B, C, 4) of each car's stamp: columns x and x + 10, rows y..y+30."""
+        """Lanes (B, C, 3) and rows (B, C, 4) of each car's stamp.
+
+        The game stamps the columns under x and x + 10 px, rows y..y+30 px. A car changing lanes
+        is also stamped on its target lane from the moment the change is accepted (REC: in the
+        game it shows there only once it is half-way across, so a car behind, or another car
+        moving into the same lane, can run into it).
+        """
         lanes = np.floor(np.stack([self.x, self.x + 10.0], axis=-1) / LANE_PX).astype(np.int64)
+        lanes = np.concatenate([lanes, self.lane[..., None]], axis=-1)
         rows = np.floor(self.y / PATCH_PX).astype(np.int64)[..., None] + np.arange(4)
         return lanes, rows
 
@@ -372,13 +398,12 @@ class TrafficBatch:
     def _stamp_ego(self, value: np.ndarray, footprint: tuple[np.ndarray, np.ndarray]) -> None:
         lanes, rows = footprint
         cells = self._cell(self._rows[:, None, None], lanes[:, EGO, :, None], rows[:, EGO, None, :])
-        on_map = (rows[:, EGO, None, :] >= 0) & (rows[:, EGO, None, :] < N_ROWS) & np.ones((1, 2, 1), bool)
-        self._padded.ravel()[cells[on_map]] = np.broadcast_to(value[:, None, None], cells.shape)[on_map]
+        self._padded.ravel()[cells.reshape(self.n_runs, -1)] = value[:, None]
 
     @property
     def grid(self) -> np.ndarray:
         """The stamped map of the 7 lanes x 70 rows, shape (B, 7, 70) (a view)."""
-        return self._padded[:, 1:-1, 1:-1]
+        return self._padded[:, 1:-1, 1 - _FIRST_ROW : 1 - _FIRST_ROW + N_ROWS]
 
     def read(self, runs: np.ndarray, lanes: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """Map values at (run, lane, row): off-road lanes read 0, rows off the map read empty."""

@@ -1,0 +1,548 @@
+"""Deep Q-learning (thesis 002, sec. 2.5.1: Algorithm 5, vanilla DQN, and Algorithm 6, DQN with
+experience replay, plus the target-network variant), in one file that reads top to bottom.
+
+The network ``Q_theta`` is moved, one gradient step per environment step, towards the TD target
+
+    y_j = r_j                                     if s_{j+1} is terminal,
+    y_j = r_j + gamma * max_a Q_theta'(s_{j+1}, a)   otherwise,
+
+where ``theta' = theta`` without a target network (the thesis's Algorithms 5 and 6, and ConvNetJS),
+or the weights of a separate target network, synchronised as ``theta' <- theta`` every
+``sync_every`` updates ("hard") or softly, ``theta' <- tau theta + (1 - tau) theta'``, after every
+update ("soft"; this equation is lost from the thesis text and restored here). Corrected thesis errata:
+
+- **E5**: the greedy action is ``a_t = argmax_a Q(s_t, a)`` (the thesis prints ``max``);
+- **E6**: the terminal test and the target network's bootstrap refer to ``s_{j+1}`` (printed ``s_j``,
+  and ``s_t`` in Algorithm 5).
+
+Episode ends follow the gymnasium convention (spec §6 item 13): ``terminated`` (a crash, a goal)
+zeroes the bootstrap, ``truncated`` (a time limit, DeepTraffic's end of run) does not: the state
+after a time limit still has a future.
+
+The default configuration is "DT-DQN" (spec §4.6): the semantics of ConvNetJS ``deepqlearn``, the
+brain DeepTraffic trained and which the thesis most likely used. In ConvNetJS each ``backward``
+stores the transition, replacing a random slot once the memory is full, and, once enough samples
+are stored, makes one SGD update on 64 transitions drawn uniformly with replacement, with targets
+from the *current* network (no target network) and the squared error ``(Q(s, a) - y)^2 / 2`` on the
+taken action only; the L2 penalty ``l2_decay ||W||^2 / 2`` acts on the weights, not the biases, and
+the summed gradient is divided by the batch size. "DQN-tgt" (:meth:`DQNConfig.dqn_tgt`) is the
+target-network ablation of sec. 2.5.1: Adam, the Huber loss and a hard or soft target network.
+
+Thesis 002 gives neither the Fig 5.3 architecture nor any hyper-parameter (its Ch. 5 is missing from
+the source); every field of :class:`DQNConfig` says where its default comes from: ``thesis`` (stated
+in thesis 002), ``EXT`` (ConvNetJS / DeepTraffic, public material outside the thesis) or ``REC``
+(recommended by the reproduction's spec where both are silent).
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from collections import OrderedDict
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from thesis_lib.algorithms.replay import REPLACEMENTS, Batch, ReplayBuffer
+from thesis_lib.progress import progress
+from thesis_lib.seeding import seed_everything
+
+OPTIMIZERS: tuple[str, ...] = ("sgd", "adam")
+LOSSES: tuple[str, ...] = ("mse", "huber")
+TARGET_NETWORKS: tuple[str | None, ...] = (None, "hard", "soft")
+INITS: tuple[str, ...] = ("convnetjs", "torch")
+
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
+# --- configuration ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class DQNConfig:
+    """Every setting of a DQN run; the defaults are DT-DQN (spec §4.6).
+
+    Parameters
+    ----------
+    hidden
+        Widths of the hidden ReLU layers. REC ``(100, 100)``: the Fig 5.3 reconstruction
+        (125 -> FC 100 ReLU -> FC 100 ReLU -> 5 linear); the figure itself is missing.
+    init
+        Weight initialisation. EXT ``"convnetjs"``: weights ``N(0, 1/fan_in)``, biases 0.1 before a
+        ReLU and 0 elsewhere (ConvNetJS ``Vol`` and ``bias_pref``); ``"torch"``: torch's default.
+    gamma
+        Discount factor in [0, 1]. REC 0.9, the same as FQI (ConvNetJS default 0.8; DeepTraffic sample 0.7).
+    total_steps
+        Environment steps (decisions) to train for; also ConvNetJS ``learning_steps_total``, the end
+        of the epsilon decay. REC 200,000 (the ``thesis`` profile; the profiles shorten it).
+    experience_size
+        Replay capacity ``N`` (Algorithm 6, line 2). REC 100,000 (ConvNetJS default 30,000).
+    start_learn_threshold
+        Stored transitions needed before the first update. REC 1,000 (= the ConvNetJS default
+        ``min(0.1 N, 1000)`` for N >= 10,000). Learning starts at ``len(D) >= threshold``
+        (ConvNetJS: ``>``, one step later).
+    burnin
+        Steps of pure exploration (epsilon = 1) before epsilon starts to decay (ConvNetJS
+        ``learning_steps_burnin``). REC 5,000.
+    epsilon_min
+        Final exploration rate of the decay, see :func:`epsilon_schedule`. EXT 0.05 (ConvNetJS default).
+    epsilon_test
+        Exploration rate of the evaluation policy. EXT 0.0 (DeepTraffic sample; ConvNetJS default 0.01).
+    batch_size
+        Transitions per minibatch update (Algorithm 6, line 9: ``n``). EXT 64 (ConvNetJS/DeepTraffic).
+    replay
+        thesis: ``True`` is Algorithm 6 (experience replay); ``False`` is Algorithm 5, one gradient
+        step on the current transition only (``experience_size``, ``start_learn_threshold``,
+        ``batch_size`` and ``replacement`` are then unused).
+    replacement
+        Which slot a new transition overwrites in a full buffer. EXT ``"random"`` (ConvNetJS);
+        ``"fifo"``: the oldest.
+    optimizer
+        ``"sgd"`` (EXT: the DeepTraffic ``tdtrainer_options``) or ``"adam"`` (REC, DQN-tgt).
+    learning_rate
+        EXT 0.001 (DeepTraffic sample; ConvNetJS default 0.01); DQN-tgt REC 1e-4.
+    momentum
+        SGD momentum. EXT 0.0.
+    weight_decay
+        ConvNetJS ``l2_decay``, EXT 0.01: the penalty ``weight_decay ||W||^2 / 2`` on the weight
+        matrices (not the biases) is added to the *summed* loss of a minibatch, so on the mean loss
+        it weighs ``weight_decay / batch_size`` (``weight_decay`` itself without replay).
+    loss
+        ``"mse"``: EXT, ConvNetJS's regression loss ``(Q(s, a) - y)^2 / 2``, averaged over the batch;
+        ``"huber"``: REC (DQN-tgt), the Huber loss with threshold 1, which has the same gradient for
+        errors below 1 and a clipped one above.
+    target_network
+        thesis sec. 2.5.1: ``None`` (EXT ConvNetJS: the target comes from the network being trained),
+        ``"hard"`` (``theta' <- theta`` every ``sync_every`` updates) or ``"soft"``
+        (``theta' <- tau theta + (1 - tau) theta'`` after every update).
+    sync_every
+        Updates between hard synchronisations. REC 1,000.
+    tau
+        Soft-update rate in (0, 1]. REC 0.005.
+    """
+
+    hidden: tuple[int, ...] = (100, 100)
+    init: str = "convnetjs"
+    gamma: float = 0.9
+    total_steps: int = 200_000
+    experience_size: int = 100_000
+    start_learn_threshold: int = 1_000
+    burnin: int = 5_000
+    epsilon_min: float = 0.05
+    epsilon_test: float = 0.0
+    batch_size: int = 64
+    replay: bool = True
+    replacement: str = "random"
+    optimizer: str = "sgd"
+    learning_rate: float = 0.001
+    momentum: float = 0.0
+    weight_decay: float = 0.01
+    loss: str = "mse"
+    target_network: str | None = None
+    sync_every: int = 1_000
+    tau: float = 0.005
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "hidden", tuple(self.hidden))
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise a ``ValueError`` naming the first invalid field and the values it allows."""
+        for name in ("total_steps", "experience_size", "start_learn_threshold", "batch_size", "sync_every"):
+            _require(_is_int(getattr(self, name)) and getattr(self, name) >= 1, name, "an integer >= 1", self)
+        _require(_is_int(self.burnin) and 0 <= self.burnin < self.total_steps, "burnin",
+                 f"an integer in [0, total_steps={self.total_steps})", self)
+        _require(all(_is_int(width) and width >= 1 for width in self.hidden), "hidden",
+                 "a tuple of integers >= 1", self)
+        _require(self.start_learn_threshold <= self.experience_size, "start_learn_threshold",
+                 f"at most experience_size={self.experience_size}", self)
+        _require(0.0 <= self.gamma <= 1.0, "gamma", "a number in [0, 1]", self)
+        for name in ("epsilon_min", "epsilon_test"):
+            _require(0.0 <= getattr(self, name) <= 1.0, name, "a number in [0, 1]", self)
+        _require(self.learning_rate > 0, "learning_rate", "a number > 0", self)
+        _require(0.0 <= self.momentum < 1.0, "momentum", "a number in [0, 1)", self)
+        _require(self.weight_decay >= 0, "weight_decay", "a number >= 0", self)
+        _require(0.0 < self.tau <= 1.0, "tau", "a number in (0, 1]", self)
+        _require(isinstance(self.replay, bool), "replay", "True or False", self)
+        for name, allowed in (("init", INITS), ("replacement", REPLACEMENTS), ("optimizer", OPTIMIZERS),
+                              ("loss", LOSSES), ("target_network", TARGET_NETWORKS)):
+            _require(getattr(self, name) in allowed, name, f"one of {allowed}", self)
+
+    @classmethod
+    def dqn_tgt(cls, target_network: str = "hard", **changes: Any) -> DQNConfig:
+        """The "DQN-tgt" ablation (spec §4.6, REC): DT-DQN with Adam (lr 1e-4, no L2), the Huber loss
+        and a target network, ``"hard"`` (sync every 1,000 updates) or ``"soft"`` (tau = 0.005).
+        ``changes`` override any other field."""
+        if target_network not in ("hard", "soft"):
+            raise ValueError(f"target_network must be 'hard' or 'soft' for DQN-tgt, got {target_network!r}")
+        preset = dict(optimizer="adam", learning_rate=1e-4, momentum=0.0, weight_decay=0.0, loss="huber",
+                      target_network=target_network)
+        return cls(**{**preset, **changes})
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+
+
+def _require(ok: bool, name: str, allowed: str, config: DQNConfig) -> None:
+    if not ok:
+        raise ValueError(f"DQNConfig.{name} must be {allowed}, got {getattr(config, name)!r}")
+
+
+DT_DQN = DQNConfig()
+"""DT-DQN, the ConvNetJS-faithful configuration (spec §4.6)."""
+
+DQN_TGT = DQNConfig.dqn_tgt()
+"""DQN-tgt with a hard target network (spec §4.6); ``DQNConfig.dqn_tgt("soft")`` for the soft one."""
+
+
+# --- exploration ------------------------------------------------------------------------------------
+
+
+def epsilon_schedule(age: int, *, burnin: int, total_steps: int, epsilon_min: float) -> float:
+    """ConvNetJS's exploration rate after ``age`` steps:
+    ``epsilon = min(1, max(epsilon_min, 1 - (age - burnin) / (total_steps - burnin)))``.
+
+    It is 1 for the first ``burnin`` steps, then falls linearly to ``epsilon_min`` at
+    ``age = burnin + (1 - epsilon_min)(total_steps - burnin)`` and stays there.
+    """
+    if not 0 <= burnin < total_steps:
+        raise ValueError(f"need 0 <= burnin < total_steps, got burnin={burnin}, total_steps={total_steps}")
+    if age < 0:
+        raise ValueError(f"age must be >= 0, got {age}")
+    return min(1.0, max(epsilon_min, 1.0 - (age - burnin) / (total_steps - burnin)))
+
+
+# --- the Q-network ----------------------------------------------------------------------------------
+
+
+class QNetwork(nn.Module):
+    """An MLP ``obs_dim -> hidden[0] ReLU -> ... -> n_actions`` (linear output), one Q value per action.
+
+    With the defaults and DeepTraffic's 125 inputs and 5 actions this is the Fig 5.3 reconstruction
+    (spec §4.6). Layers are named ``fc1, relu1, fc2, relu2, ..., out``; see :func:`layer_table`.
+
+    Parameters
+    ----------
+    obs_dim, n_actions
+        Input and output sizes, at least 1.
+    hidden
+        Hidden-layer widths (may be empty: a linear Q function).
+    init
+        ``"convnetjs"`` (weights ``N(0, 1/fan_in)``, biases 0.1 before a ReLU, 0 at the output) or
+        ``"torch"`` (torch's default ``nn.Linear`` initialisation).
+    """
+
+    def __init__(self, obs_dim: int, n_actions: int, hidden: tuple[int, ...] = (100, 100), *,
+                 init: str = "convnetjs") -> None:
+        super().__init__()
+        if obs_dim < 1 or n_actions < 1 or any(width < 1 for width in hidden):
+            raise ValueError(f"need obs_dim, n_actions and hidden widths >= 1, got {obs_dim}, {n_actions}, {hidden}")
+        if init not in INITS:
+            raise ValueError(f"init must be one of {INITS}, got {init!r}")
+        widths = (obs_dim, *hidden)
+        layers: OrderedDict[str, nn.Module] = OrderedDict()
+        for i, (n_in, n_out) in enumerate(zip(widths[:-1], widths[1:]), start=1):
+            layers[f"fc{i}"] = nn.Linear(n_in, n_out)
+            layers[f"relu{i}"] = nn.ReLU()
+        layers["out"] = nn.Linear(widths[-1], n_actions)
+        self.layers = nn.Sequential(layers)
+        if init == "convnetjs":
+            for name, module in self.layers.named_children():
+                if isinstance(module, nn.Linear):
+                    nn.init.normal_(module.weight, 0.0, module.in_features ** -0.5)
+                    nn.init.constant_(module.bias, 0.0 if name == "out" else 0.1)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """``(n, obs_dim)`` observations -> ``(n, n_actions)`` Q values."""
+        return self.layers(obs)
+
+
+def layer_table(model: nn.Module) -> list[dict[str, Any]]:
+    """One row per fully connected layer of ``model``, in order, for drawing the architecture.
+
+    Each row has ``name``, ``kind`` (``"fc"``), ``in_features``, ``out_features``, ``activation``
+    (``"relu"`` when the next module is a ReLU, else ``"linear"``) and ``n_params`` (weights + biases).
+    """
+    modules = [(name, module) for name, module in model.named_modules() if not list(module.children())]
+    rows = []
+    for i, (name, module) in enumerate(modules):
+        if isinstance(module, nn.Linear):
+            followed_by_relu = i + 1 < len(modules) and isinstance(modules[i + 1][1], nn.ReLU)
+            rows.append(dict(
+                name=name.rsplit(".", 1)[-1], kind="fc", in_features=module.in_features,
+                out_features=module.out_features, activation="relu" if followed_by_relu else "linear",
+                n_params=sum(p.numel() for p in module.parameters()),
+            ))
+    if not rows:
+        raise ValueError("model has no nn.Linear layer")
+    return rows
+
+
+def greedy_policy(network: nn.Module, *, epsilon: float = 0.0, rng: np.random.Generator | None = None) -> Policy:
+    """The policy ``a = argmax_a Q(s, a)`` of ``network`` (E5), as a batch function.
+
+    The returned callable maps ``(n, obs_dim)`` observations (or ``(n, *obs_shape)``, flattened) to
+    ``(n,)`` int64 actions, without gradients; ties go to the lowest action index. With
+    ``epsilon > 0`` each action is replaced, with probability ``epsilon``, by a uniform one drawn
+    from ``rng``. The policy reads the network's current weights at each call.
+    """
+    if not 0.0 <= epsilon <= 1.0:
+        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon}")
+    if epsilon > 0 and rng is None:
+        raise ValueError("an epsilon > 0 needs rng")
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        obs = np.asarray(obs, dtype=np.float32)
+        if obs.ndim < 2:
+            raise ValueError(f"obs must be a batch of shape (n, obs_dim), got shape {obs.shape}")
+        with torch.no_grad():
+            q = network(torch.from_numpy(obs.reshape(len(obs), -1)))
+        actions = torch.argmax(q, dim=1).numpy()  # torch returns the first maximiser
+        if epsilon > 0:
+            explore = rng.random(len(actions)) < epsilon
+            actions[explore] = rng.integers(q.shape[1], size=int(explore.sum()))
+        return actions
+
+    return policy
+
+
+# --- the TD target ----------------------------------------------------------------------------------
+
+
+def td_targets(rewards: torch.Tensor, next_q: torch.Tensor, terminal: torch.Tensor, gamma: float) -> torch.Tensor:
+    """``y_j = r_j`` if ``s_{j+1}`` is terminal, else ``r_j + gamma max_a next_q[j, a]``
+    (Algorithm 6, line 10, with the E6 fix).
+
+    Parameters
+    ----------
+    rewards
+        ``(n,)`` rewards ``r_j``.
+    next_q
+        ``(n, n_actions)`` Q values of ``s_{j+1}``, from the target network when there is one.
+    terminal
+        ``(n,)`` bool, ``True`` only when the episode *terminated* at ``s_{j+1}``; a time-limit
+        truncation is not terminal and keeps its bootstrap (spec §6 item 13).
+    gamma
+        Discount factor.
+    """
+    if next_q.ndim != 2 or rewards.shape != (len(next_q),) or terminal.shape != rewards.shape:
+        raise ValueError(
+            f"need rewards (n,), next_q (n, n_actions), terminal (n,); got {tuple(rewards.shape)}, "
+            f"{tuple(next_q.shape)}, {tuple(terminal.shape)}"
+        )
+    if terminal.dtype != torch.bool:
+        raise ValueError(f"terminal must be a bool tensor, got {terminal.dtype}")
+    return torch.where(terminal, rewards, rewards + gamma * next_q.max(dim=1).values)
+
+
+def _loss(config: DQNConfig, q_taken: torch.Tensor, targets: torch.Tensor) -> torch.Tensor:
+    if config.loss == "mse":
+        return 0.5 * F.mse_loss(q_taken, targets)
+    return F.smooth_l1_loss(q_taken, targets, beta=1.0)
+
+
+def _optimizer(network: QNetwork, config: DQNConfig) -> torch.optim.Optimizer:
+    """SGD or Adam with ConvNetJS's L2 decay: on weight matrices only, per sample of the update."""
+    samples_per_update = config.batch_size if config.replay else 1
+    weights = [p for name, p in network.named_parameters() if name.endswith("weight")]
+    biases = [p for name, p in network.named_parameters() if name.endswith("bias")]
+    groups = [dict(params=weights, weight_decay=config.weight_decay / samples_per_update),
+              dict(params=biases, weight_decay=0.0)]
+    if config.optimizer == "sgd":
+        return torch.optim.SGD(groups, lr=config.learning_rate, momentum=config.momentum)
+    return torch.optim.Adam(groups, lr=config.learning_rate)
+
+
+# --- training ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class DQNResult:
+    """What :func:`train_dqn` returns.
+
+    Attributes
+    ----------
+    network
+        The trained (online) Q-network; :func:`greedy_policy` turns it into a policy.
+    config, seed
+        The run's settings.
+    eval_curve
+        ``(step, eval_fn(policy))`` pairs: at step 0 (the untrained network), every ``eval_every``
+        steps and after the last step; empty without ``eval_fn``.
+    episode_returns, episode_lengths
+        Undiscounted return and length of each episode that ended (terminated or truncated) during
+        training, in order; an episode still running at the end is left out.
+    losses, loss_steps
+        The minibatch loss of every gradient update and the (0-based) environment step it followed.
+    wall_time_s
+        Seconds spent in :func:`train_dqn`, evaluations included.
+    """
+
+    network: QNetwork
+    config: DQNConfig
+    seed: int
+    eval_curve: list[tuple[int, Any]]
+    episode_returns: np.ndarray
+    episode_lengths: np.ndarray
+    losses: np.ndarray
+    loss_steps: np.ndarray
+    wall_time_s: float
+
+
+def train_dqn(
+    env: gym.Env,
+    config: DQNConfig,
+    *,
+    seed: int,
+    eval_fn: Callable[[Policy], Any] | None = None,
+    eval_every: int | None = None,
+    progress_desc: str | None = None,
+) -> DQNResult:
+    """Train a Q-network on ``env`` by Algorithm 6 of thesis 002 (Algorithm 5 with ``replay=False``).
+
+    One environment step, then (once learning has started) one gradient step: on a minibatch of
+    ``batch_size`` transitions drawn from replay, or on the current transition alone without replay.
+    Actions are epsilon-greedy with ``argmax`` (E5) under :func:`epsilon_schedule`; targets come from
+    :func:`td_targets` on ``s_{j+1}`` (E6), through the target network when ``config`` has one.
+
+    Parameters
+    ----------
+    env
+        A gymnasium env with a ``Discrete`` action space and a ``Box`` observation space (observations
+        are flattened to float32 vectors). It is reset with ``seed`` once, then without a seed.
+    config
+        The run's settings; :data:`DT_DQN` and :data:`DQN_TGT` are the spec's two configurations.
+    seed
+        Seeds the env, the network initialisation (torch), exploration, replay and the evaluation
+        policy's exploration; the same seed gives the same weights bit for bit on one machine.
+        Sets torch to one thread (:func:`thesis_lib.seeding.seed_everything`).
+    eval_fn
+        Called as ``eval_fn(policy)`` at step 0, every ``eval_every`` steps and at the end, with
+        ``policy`` the network's greedy policy (batch observations -> actions; epsilon_test
+        exploration when that is > 0); its return values make ``eval_curve``. The policy reads the
+        current weights, so ``eval_fn`` must use it before returning.
+    eval_every
+        Steps between evaluations; needs ``eval_fn``. ``None``: only at the start and the end.
+    progress_desc
+        Label of the progress bar (:func:`thesis_lib.progress.progress`).
+    """
+    if not isinstance(config, DQNConfig):
+        raise ValueError(f"config must be a DQNConfig, got {type(config).__name__}")
+    if not _is_int(seed):
+        raise ValueError(f"seed must be an int, got {seed!r}")
+    if eval_every is not None and (eval_fn is None or not _is_int(eval_every) or eval_every < 1):
+        raise ValueError(f"eval_every must be an integer >= 1 and needs eval_fn, got {eval_every!r}")
+    if not isinstance(env.action_space, gym.spaces.Discrete):
+        raise ValueError(f"env.action_space must be Discrete, got {env.action_space}")
+    if not isinstance(env.observation_space, gym.spaces.Box):
+        raise ValueError(f"env.observation_space must be Box, got {env.observation_space}")
+    start = time.perf_counter()
+    n_actions = int(env.action_space.n)
+    obs_dim = int(np.prod(env.observation_space.shape))
+
+    # Independent streams: exploration, replay, evaluation policy; torch for the initial weights.
+    seed_everything(int(seed))
+    streams = np.random.SeedSequence(int(seed)).spawn(3)
+    explore_rng, replay_rng, eval_rng = (np.random.default_rng(stream) for stream in streams)
+
+    q_network = QNetwork(obs_dim, n_actions, config.hidden, init=config.init)  # line 1: random weights
+    target_network = None
+    if config.target_network is not None:
+        target_network = copy.deepcopy(q_network).requires_grad_(False)
+    optimizer = _optimizer(q_network, config)
+    buffer = (ReplayBuffer(config.experience_size, obs_dim, rng=replay_rng, replacement=config.replacement)
+              if config.replay else None)  # Algorithm 6, line 2
+    act_greedily = greedy_policy(q_network)
+    eval_policy = greedy_policy(q_network, epsilon=config.epsilon_test, rng=eval_rng)
+
+    eval_curve: list[tuple[int, Any]] = []
+    if eval_fn is not None:
+        eval_curve.append((0, eval_fn(eval_policy)))
+    episode_returns: list[float] = []
+    episode_lengths: list[int] = []
+    losses: list[float] = []
+    loss_steps: list[int] = []
+    n_updates = 0
+    episode_return, episode_length = 0.0, 0
+
+    obs = np.asarray(env.reset(seed=int(seed))[0], dtype=np.float32).reshape(-1)  # observe s_0
+    for step in progress(range(config.total_steps), desc=progress_desc or "DQN", total=config.total_steps):
+        # epsilon-greedy action (Algorithm 6, line 6; argmax, erratum E5)
+        epsilon = epsilon_schedule(step, burnin=config.burnin, total_steps=config.total_steps,
+                                   epsilon_min=config.epsilon_min)
+        if explore_rng.random() < epsilon:
+            action = int(explore_rng.integers(n_actions))
+        else:
+            action = int(act_greedily(obs[None])[0])
+
+        # execute a_t, observe r_t and s_{t+1} (line 7)
+        next_obs, reward, terminated, truncated, _ = env.step(action)
+        next_obs = np.asarray(next_obs, dtype=np.float32).reshape(-1)
+        episode_return += float(reward)
+        episode_length += 1
+
+        # the transitions to learn from: a minibatch from replay (lines 8-9), or the current one (Alg. 5)
+        batch = None
+        if buffer is not None:
+            buffer.add(obs, action, reward, next_obs, terminated)
+            if len(buffer) >= config.start_learn_threshold:
+                batch = buffer.sample(config.batch_size)
+        else:
+            batch = Batch(obs[None], np.array([action]), np.array([reward], dtype=np.float32),
+                          next_obs[None], np.array([terminated]))
+
+        if batch is not None:
+            # TD targets on s_{j+1} (line 10, erratum E6), from the target network when there is one
+            obs_b, next_obs_b = torch.from_numpy(batch.obs), torch.from_numpy(batch.next_obs)
+            with torch.no_grad():
+                next_q = (target_network or q_network)(next_obs_b)
+                targets = td_targets(torch.from_numpy(batch.rewards), next_q,
+                                     torch.from_numpy(batch.terminal), config.gamma)
+            # gradient step on the error of the taken actions only (line 11)
+            q_taken = q_network(obs_b).gather(1, torch.from_numpy(batch.actions)[:, None]).squeeze(1)
+            loss = _loss(config, q_taken, targets)
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            n_updates += 1
+            losses.append(loss.item())
+            loss_steps.append(step)
+
+            # target network: hard sync theta' <- theta, or soft theta' <- tau theta + (1 - tau) theta'
+            if config.target_network == "hard" and n_updates % config.sync_every == 0:
+                target_network.load_state_dict(q_network.state_dict())
+            elif config.target_network == "soft":
+                with torch.no_grad():
+                    for target_param, param in zip(target_network.parameters(), q_network.parameters()):
+                        target_param.lerp_(param, config.tau)
+
+        obs = next_obs
+        if terminated or truncated:  # new episode: observe a fresh s_0
+            episode_returns.append(episode_return)
+            episode_lengths.append(episode_length)
+            episode_return, episode_length = 0.0, 0
+            obs = np.asarray(env.reset()[0], dtype=np.float32).reshape(-1)
+
+        if eval_fn is not None and eval_every is not None and (step + 1) % eval_every == 0:
+            eval_curve.append((step + 1, eval_fn(eval_policy)))
+
+    if eval_fn is not None and eval_curve[-1][0] != config.total_steps:
+        eval_curve.append((config.total_steps, eval_fn(eval_policy)))
+    return DQNResult(
+        network=q_network,
+        config=config,
+        seed=int(seed),
+        eval_curve=eval_curve,
+        episode_returns=np.array(episode_returns, dtype=float),
+        episode_lengths=np.array(episode_lengths, dtype=np.int64),
+        losses=np.array(losses, dtype=np.float32),
+        loss_steps=np.array(loss_steps, dtype=np.int64),
+        wall_time_s=time.perf_counter() - start,
+    )

@@ -1,0 +1,261 @@
+"""The DeepTraffic re-implementation: invariants, determinism, the gymnasium view, the game's numbers."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from thesis_lib.envs import deeptraffic as dt
+from thesis_lib.envs.deeptraffic_render import render_relative_grid, render_road
+
+GAME_SETTINGS = dict(lanes_side=1, patches_ahead=10, patches_behind=0)  # those of the EXT numbers
+
+
+def overlapping_pairs(batch: dt.TrafficBatch) -> np.ndarray:
+    """(B, C, C) mask of car pairs whose 15 x 34 px rectangles intersect."""
+    x, y = batch.x, batch.y
+    ox = np.abs(x[:, :, None] - x[:, None, :]) < dt.CAR_WIDTH_PX
+    oy = np.abs(y[:, :, None] - y[:, None, :]) < dt.CAR_LENGTH_PX
+    pairs = ox & oy
+    pairs[:, np.arange(dt.N_CARS), np.arange(dt.N_CARS)] = False
+    return pairs
+
+
+def frames(batch: dt.TrafficBatch, actions: np.ndarray):
+    """Run decisions ``actions`` (n_decisions, B), yielding after every single frame."""
+    for action in actions:
+        batch.interval_sum[:] = 0.0
+        batch._apply_gas(action)
+        batch._apply_lane_change(action)
+        for _ in range(batch.config.frames_per_decision):
+            batch.frame += 1
+            batch._step_frame()
+            yield
+
+
+@settings(max_examples=12, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    actions=st.lists(st.integers(0, 4), min_size=4, max_size=12),
+    engine=st.sampled_from(dt.ENGINES),
+)
+def test_invariants_hold_on_every_frame(seed: int, actions: list[int], engine: str) -> None:
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(engine=engine), dt.run_keys(seed, 3))
+    plan = np.repeat(np.asarray(actions)[:, None], 3, axis=1)
+    plan[:, 1] = plan[::-1, 0]  # the runs follow different sequences
+    for _ in frames(batch, plan):
+        mph = dt.MPH_PER_PX_FRAME * batch.safety * batch.gas
+        assert ((mph >= 0) & (mph <= dt.MAX_MPH + 1e-9)).all()
+        assert ((batch.safety >= 0) & (batch.safety <= 2)).all()
+        assert ((batch.gas >= 0) & (batch.gas <= 2)).all()
+        assert ((batch.lane >= 0) & (batch.lane < dt.N_LANES)).all()
+        assert ((batch.x >= 4 - 1e-9) & (batch.x <= dt.LANE_PX * (dt.N_LANES - 1) + 4 + 1e-9)).all()
+        pairs = overlapping_pairs(batch)
+        if engine == "2.0":  # 1.x places cars at random, on top of each other (its rules)
+            assert not pairs.any(), "two cars overlap"
+        else:
+            assert not pairs[:, dt.EGO].any() or batch.frame < 60, "the ego ran into a car"
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), actions=st.lists(st.integers(0, 4), min_size=2, max_size=8))
+def test_same_seed_same_trajectory_and_batch_of_one_equals_batch(seed: int, actions: list[int]) -> None:
+    keys = dt.run_keys(seed, 3)
+    together = dt.TrafficBatch(dt.DeepTrafficConfig(), keys)
+    alone = dt.TrafficBatch(dt.DeepTrafficConfig(), keys[1:2])
+    for a in actions:
+        obs_t, r_t = together.decide(a)
+        obs_a, r_a = alone.decide(a)
+        np.testing.assert_array_equal(obs_t[1:2], obs_a)
+        np.testing.assert_array_equal(r_t[1:2], r_a)
+    np.testing.assert_array_equal(together.y[1:2], alone.y)
+
+
+def test_gymnasium_env_is_a_batch_of_one() -> None:
+    env = gym.make("thesis_lib/DeepTraffic-v0", observation="relative")
+    obs, _ = env.reset(seed=7)
+    key = np.random.default_rng(7).integers(0, 2**63, dtype=np.uint64)  # how the env draws its key
+    batch = dt.TrafficBatch(env.unwrapped.config, np.array([key], np.uint64))
+    np.testing.assert_array_equal(obs, batch.observe()[0])
+    for action in [1, 3, 0, 4, 2]:
+        obs, reward, terminated, truncated, info = env.step(action)
+        obs_b, reward_b = batch.decide(action)
+        np.testing.assert_array_equal(obs, obs_b[0])
+        assert reward == reward_b[0] and not terminated and not truncated
+    assert set(info) == {"mph", "lane", "gas", "c", "lane_change_ok", "passed", "frame"}
+
+
+@pytest.mark.parametrize("observation", dt.OBSERVATIONS)
+@pytest.mark.parametrize("engine", dt.ENGINES)
+def test_env_passes_the_gymnasium_checker(observation: str, engine: str) -> None:
+    env = gym.make("thesis_lib/DeepTraffic-v0", observation=observation, engine=engine, render_mode="rgb_array")
+    check_env(env.unwrapped)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (env.unwrapped.config.obs_dim,)
+
+
+def test_episode_is_66_decisions_of_30_frames() -> None:
+    env = gym.make("thesis_lib/DeepTraffic-v0")
+    env.reset(seed=0)
+    steps, truncated = 0, False
+    while not truncated:
+        _, _, terminated, truncated, info = env.step(0)
+        assert not terminated
+        steps += 1
+    assert steps == 66 and info["frame"] == 1980
+
+
+def test_lane_change_takes_30_frames_and_none_starts_mid_change() -> None:
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(), dt.run_keys(3, 64))
+    runs = np.arange(batch.n_runs)
+    start = batch.lane[:, dt.EGO].copy()
+    batch._apply_lane_change(np.full(batch.n_runs, dt.LEFT))
+    moved = batch.lane[:, dt.EGO] != start
+    assert moved.any()
+    assert (batch.lane[moved, dt.EGO] == start[moved] - 1).all()
+    again = batch.lane_change_allowed(runs[moved], np.zeros(moved.sum(), int), np.full(moved.sum(), -1))
+    assert not again.any(), "a second change started while the first is under way"
+    for frame in range(1, 31):
+        batch.frame += 1
+        batch._step_frame()
+        mid = batch.mid_lane_change[moved]
+        assert mid.all() if frame < 30 else not mid.any()
+
+
+def test_ego_lane_change_is_refused_into_a_car_or_off_the_road() -> None:
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(), dt.run_keys(0, 1))
+    batch.lane[0, dt.EGO] = 0
+    batch.x[0, dt.EGO] = 4.0
+    assert not batch.lane_change_allowed(np.array([0]), np.array([0]), np.array([-1]))[0]
+    # Put a car right beside the ego, in lane 1: the change to lane 1 must be refused.
+    batch.lane[0, 1], batch.x[0, 1], batch.y[0, 1] = 1, 24.0, batch.y[0, dt.EGO]
+    batch._stamp(batch.safety * batch.gas, batch._footprint())
+    assert not batch.lane_change_allowed(np.array([0]), np.array([0]), np.array([1]))[0]
+
+
+def test_forward_safety_caps_speed_by_distance_and_by_the_car_ahead() -> None:
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(), dt.run_keys(0, 1))
+    batch.y[0, 2:] = 2000.0  # far away, unstamped
+    lead_ca = 1.2
+    for patches, cap in [(1, 0.0), (2, 0.5), (3, 1.0), (4, 1.5)]:
+        batch.lane[0, 1], batch.x[0, 1] = batch.lane[0, dt.EGO], batch.x[0, dt.EGO]
+        # the car ahead's rear row is `patches` rows ahead of the ego's front row
+        batch.y[0, 1] = (np.floor(batch.y[0, dt.EGO] / 10) - patches - 3) * 10
+        ca = np.zeros_like(batch.safety)
+        ca[0, 1] = lead_ca
+        batch._stamp(ca, batch._footprint())
+        c = batch._forward_safety()[0, dt.EGO]
+        assert c == pytest.approx(min(cap, lead_ca / batch.gas[0, dt.EGO]))
+
+
+def test_reward_is_affine_in_mph() -> None:
+    """C16's identity: the game's reward (N - 60)/20 equals 0.075 mph - 3 on the same trajectory."""
+    mph = dt.TrafficBatch(dt.DeepTrafficConfig(), dt.run_keys(4, 8))
+    game = dt.TrafficBatch(dt.DeepTrafficConfig(reward="deeptraffic"), dt.run_keys(4, 8))
+    for a in [0, 3, 1, 4, 2, 0]:
+        _, r_mph = mph.decide(a)
+        _, r_game = game.decide(a)
+        np.testing.assert_allclose(r_game, 0.075 * r_mph - 3.0, atol=1e-12)
+
+
+def test_encodings_agree_with_the_raw_window() -> None:
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(observation="relative"), dt.run_keys(5, 16))
+    for _ in range(10):
+        batch.decide(dt.LEFT)
+    window, ego = batch.window(), batch.ego_features()
+    grid = dt.encode(window, ego, dt.DeepTrafficConfig(observation="grid"))
+    relative = dt.encode(window, ego, batch.config)
+    assert np.isin(grid, [1.0]).mean() > 0.5 and grid.max() <= 1.0
+    cells = relative[:, :-4]
+    empty = window.reshape(len(window), -1) == 100.0
+    np.testing.assert_allclose(cells[empty], np.broadcast_to(80.0 - ego[:, :1], cells.shape)[empty])
+    compact = dt.encode(window, ego, dt.DeepTrafficConfig(observation="compact"))
+    lanes = batch.config.window_lanes
+    assert compact.shape == (16, 5 * lanes + 4)
+    assert ((compact[:, :lanes] >= 0) & (compact[:, :lanes] <= batch.config.patches_ahead)).all()
+
+
+def test_game_numbers_are_reproduced_statistically() -> None:
+    """C14 at CI size (50 runs): do-nothing about 51.6 mph, always-decelerate about 44.5, accelerate = noop."""
+    config = dt.DeepTrafficConfig(**GAME_SETTINGS)
+    noop = dt.evaluate(dt.fixed_policy("noop"), config, runs=50)
+    accelerate = dt.evaluate(dt.fixed_policy("accelerate"), config, runs=50)
+    decelerate = dt.evaluate(dt.fixed_policy("decelerate"), config, runs=50)
+    assert abs(noop.median - 51.6) < 3.0
+    assert abs(decelerate.median - 44.5) < 3.0
+    np.testing.assert_array_equal(noop.runs_mph, accelerate.runs_mph)
+    compact = dt.DeepTrafficConfig(observation="compact", lanes_side=1)
+    heuristic = dt.evaluate(dt.gap_seeking_policy(compact), compact, runs=50)
+    assert heuristic.median > 62.0 and heuristic.median > noop.median + 10
+
+
+def test_evaluation_is_deterministic_and_batch_size_free() -> None:
+    config = dt.DeepTrafficConfig(frames_per_run=300)
+    a = dt.evaluate(dt.fixed_policy("random", seed=1), config, runs=6, seed=9)
+    b = dt.evaluate(dt.fixed_policy("random", seed=1), config, runs=6, seed=9, batch_size=6)
+    noop_split = dt.evaluate(dt.fixed_policy("noop"), config, runs=6, seed=9, batch_size=4)
+    noop_whole = dt.evaluate(dt.fixed_policy("noop"), config, runs=6, seed=9)
+    np.testing.assert_array_equal(a.runs_mph, b.runs_mph)
+    np.testing.assert_array_equal(noop_split.runs_mph, noop_whole.runs_mph)
+    summary = a.summary()
+    assert summary["runs"] == 6 and summary["median"] == pytest.approx(np.median(a.runs_mph))
+
+
+@pytest.mark.parametrize(
+    "settings_, field",
+    [
+        (dict(engine="3.0"), "engine"),
+        (dict(observation="pixels"), "observation"),
+        (dict(lanes_side=4), "lanes_side"),
+        (dict(patches_ahead=0), "patches_ahead"),
+        (dict(reward="speed"), "reward"),
+    ],
+)
+def test_bad_settings_name_the_field(settings_: dict, field: str) -> None:
+    with pytest.raises(ValueError, match=field):
+        dt.DeepTrafficConfig(**settings_)
+
+
+def test_bad_actions_and_policies_are_errors() -> None:
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(), dt.run_keys(0, 2))
+    with pytest.raises(ValueError, match="actions"):
+        batch.decide(np.array([0, 5]))
+    with pytest.raises(ValueError, match="policy"):
+        dt.fixed_policy("brake")
+    with pytest.raises(ValueError, match="compact"):
+        dt.gap_seeking_policy(dt.DeepTrafficConfig())
+
+
+def test_cli_prints_one_json_object() -> None:
+    out = subprocess.run(
+        [sys.executable, "-m", "thesis_lib.envs.deeptraffic", "evaluate", "--policy", "decelerate",
+         "--runs", "4", "--frames", "200", "--json"],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    summary = json.loads(out)
+    assert set(summary) == {"mean", "sd", "median", "runs"} and summary["runs"] == 4
+    bad = subprocess.run(
+        [sys.executable, "-m", "thesis_lib.envs.deeptraffic", "evaluate", "--lanes-side", "9"],
+        capture_output=True, text=True,
+    )
+    assert bad.returncode == 2 and "lanes_side" in bad.stderr
+
+
+def test_renderings_are_rgb_images() -> None:
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(), dt.run_keys(0, 2))
+    for overlay in (None, "safety", "perception"):
+        image = render_road(batch, 1, overlay=overlay, scale=1)
+        assert image.shape == (700, 140, 3) and image.dtype == np.uint8
+    assert (render_road(batch, 1) == np.array([220, 30, 40], np.uint8)).all(axis=-1).any()  # the ego
+    grid = render_relative_grid(batch, 0, cell_px=4)
+    assert grid.shape == (25 * 4, 5 * 4, 3)
+    with pytest.raises(ValueError, match="overlay"):
+        render_road(batch, 0, overlay="lidar")
