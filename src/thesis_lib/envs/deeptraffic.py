@@ -49,7 +49,8 @@ MPH_PER_PX_FRAME = 20.0
 MAX_MPH = 80.0
 GAS_STEP = 0.02
 _FIRST_ROW, _LAST_ROW = -8, 79  # rows a car can cover between entering and wrapping
-_PADDED_LANES, _PADDED_ROWS = N_LANES + 2, _LAST_ROW - _FIRST_ROW + 3
+_ROW_MARGIN = 7  # empty rows beyond each end of the world: the lateral check looks 6 rows ahead
+_PADDED_LANES, _PADDED_ROWS = N_LANES + 2, _LAST_ROW - _FIRST_ROW + 1 + 2 * _ROW_MARGIN
 _AHEAD = np.arange(1, 5)  # the forward safety check looks 1..4 patches ahead
 _STOP_CAP = 0.5 * (_AHEAD - 1)  # c <= 0, 0.5, 1, 1.5 for a car 1, 2, 3, 4 patches ahead
 
@@ -217,7 +218,6 @@ class TrafficBatch:
         b = self.n_runs
         self._rows = np.arange(b)
         self._padded = np.zeros((b, _PADDED_LANES, _PADDED_ROWS))
-        self._stamp_ids = np.repeat(np.arange(1, b * N_CARS + 1), 12)
         self._slots = np.arange(N_CARS, dtype=np.uint64)[None, :]
         self._action = np.zeros(b, dtype=np.int64)
         self.reset()
@@ -361,14 +361,22 @@ class TrafficBatch:
     # The map covers the whole stretch a car can be on before it wraps, rows -8..79 (the screen
     # shows rows 0..69), so cars just off the screen see each other too (REC: the game keeps only
     # the 70 visible rows, and cars off the screen can run into each other). A margin of one
-    # off-road lane (value 0) on each side and one empty row at each end takes every lookup
-    # beyond, so that each is a plain gather.
+    # off-road lane (value 0) on each side and _ROW_MARGIN empty rows at each end takes every
+    # lookup beyond, so that each is a plain gather.
 
-    def _cell(self, runs: np.ndarray, lanes: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        """Flat index into the padded map of (run, lane, row), for any lane and row."""
-        lanes = np.clip(lanes, -1, N_LANES) + 1
-        rows = np.clip(rows, _FIRST_ROW - 1, _LAST_ROW + 1) + 1 - _FIRST_ROW
-        return (runs * _PADDED_LANES + lanes) * _PADDED_ROWS + rows
+    def _flat(self, runs: np.ndarray, lanes: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """Flat index into the padded map; lanes in [-1, 7] and rows within the margins."""
+        return (runs * _PADDED_LANES + lanes + 1) * _PADDED_ROWS + (rows + _ROW_MARGIN - _FIRST_ROW)
+
+    def _front_rows(self) -> np.ndarray:
+        """Row of each car's front bumper, held inside the world so that offsets up to the margin are safe."""
+        return np.clip(np.floor(self.y / PATCH_PX).astype(np.int64), _FIRST_ROW - 1, _LAST_ROW + 1)
+
+    def read(self, runs: np.ndarray, lanes: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """Map values at any (run, lane, row): off-road lanes read 0, rows off the world read empty."""
+        lanes = np.clip(lanes, -1, N_LANES)
+        rows = np.clip(rows, _FIRST_ROW - _ROW_MARGIN, _LAST_ROW + _ROW_MARGIN)
+        return self._padded.ravel()[self._flat(runs, lanes, rows)]
 
     def _footprint(self) -> tuple[np.ndarray, np.ndarray]:
         """Lanes (B, C, 3) and rows (B, C, 4) of each car's stamp.
@@ -380,40 +388,42 @@ class TrafficBatch:
         """
         lanes = np.floor(np.stack([self.x, self.x + 10.0], axis=-1) / LANE_PX).astype(np.int64)
         lanes = np.concatenate([lanes, self.lane[..., None]], axis=-1)
-        rows = np.floor(self.y / PATCH_PX).astype(np.int64)[..., None] + np.arange(4)
+        rows = self._front_rows()[..., None] + np.arange(4)
         return lanes, rows
 
     def _stamp(self, ca: np.ndarray, footprint: tuple[np.ndarray, np.ndarray]) -> None:
-        """Stamp every car's footprint with its c a; a cell two cars share keeps the higher car index."""
+        """Stamp every car's footprint with its c a, in car order: a shared cell keeps the last car's.
+
+        One assignment per car index (over all roads at once) makes the order explicit, which a
+        single scatter with repeated indices would not guarantee.
+        """
         lanes, rows = footprint
-        runs = self._rows[:, None, None, None]
-        cells = self._cell(runs, lanes[..., :, None], rows[..., None, :])
-        owner = np.zeros(self._padded.size, dtype=np.int64)  # 0: nobody; car g of the batch is g + 1
-        np.maximum.at(owner, cells.ravel(), self._stamp_ids)
-        values = np.concatenate([[self.config.empty], ca.ravel()])
-        self._padded = values[owner].reshape(self._padded.shape)
+        cells = self._flat(self._rows[:, None, None, None], lanes[..., :, None], rows[..., None, :])
+        cells = cells.reshape(self.n_runs, N_CARS, -1).transpose(1, 0, 2).reshape(N_CARS, -1)
+        values = np.repeat(ca.T, cells.shape[1] // self.n_runs, axis=1)
+        flat = self._padded.ravel()
+        flat.fill(self.config.empty)
+        for car in range(N_CARS):
+            flat[cells[car]] = values[car]
         self._padded[:, 0] = self._padded[:, -1] = 0.0
-        self._padded[:, 1:-1, 0] = self._padded[:, 1:-1, -1] = self.config.empty
+        self._padded[:, 1:-1, :_ROW_MARGIN] = self._padded[:, 1:-1, -_ROW_MARGIN:] = self.config.empty
 
     def _stamp_ego(self, value: np.ndarray, footprint: tuple[np.ndarray, np.ndarray]) -> None:
         lanes, rows = footprint
-        cells = self._cell(self._rows[:, None, None], lanes[:, EGO, :, None], rows[:, EGO, None, :])
+        cells = self._flat(self._rows[:, None, None], lanes[:, EGO, :, None], rows[:, EGO, None, :])
         self._padded.ravel()[cells.reshape(self.n_runs, -1)] = value[:, None]
 
     @property
     def grid(self) -> np.ndarray:
         """The stamped map of the 7 lanes x 70 rows, shape (B, 7, 70) (a view)."""
-        return self._padded[:, 1:-1, 1 - _FIRST_ROW : 1 - _FIRST_ROW + N_ROWS]
-
-    def read(self, runs: np.ndarray, lanes: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        """Map values at (run, lane, row): off-road lanes read 0, rows off the map read empty."""
-        return self._padded.ravel()[self._cell(runs, lanes, rows)]
+        first = _ROW_MARGIN - _FIRST_ROW
+        return self._padded[:, 1:-1, first : first + N_ROWS]
 
     def _forward_safety(self) -> np.ndarray:
         """Safety factor c of every car: slow down for a car up to 4 patches ahead, never outrun it."""
         centre = np.floor((self.x + CAR_WIDTH_PX / 2) / LANE_PX).astype(np.int64)
-        rows = np.floor(self.y / PATCH_PX).astype(np.int64)[..., None] - _AHEAD
-        lead = self.read(self._rows[:, None, None], centre[..., None], rows)
+        rows = self._front_rows()[..., None] - _AHEAD
+        lead = self._padded.ravel()[self._flat(self._rows[:, None, None], centre[..., None], rows)]
         occupied = lead < self.config.empty
         with np.errstate(divide="ignore", invalid="ignore"):
             follow = lead / self.gas[..., None]  # a = 0 gives inf or nan: no cap from the car ahead
