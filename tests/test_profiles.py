@@ -30,7 +30,10 @@ def test_every_experiment_has_every_profile():
 def test_budgets_grow_from_smoke_to_thesis():
     for experiment, by_profile in profiles.BUDGETS.items():
         for key in by_profile["smoke"]:
-            assert by_profile["smoke"][key] <= by_profile["book"][key] <= by_profile["thesis"][key]
+            smoke, book, thesis = (by_profile[p][key] for p in ("smoke", "book", "thesis"))
+            if key == "min_samples_split":  # smaller leaves are the bigger budget
+                smoke, book, thesis = -smoke, -book, -thesis
+            assert smoke <= book <= thesis, (experiment, key)
 
 
 def test_unknown_experiment_is_an_error():

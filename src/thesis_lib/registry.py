@@ -22,7 +22,7 @@ from thesis_lib.claims import ClaimRecord, Ledger
 from thesis_lib.profiles import current_profile
 
 #: Modules whose import registers figures and claims, one per chapter.
-EXPERIMENT_MODULES: tuple[str, ...] = ("thesis_lib.experiments.background",)
+EXPERIMENT_MODULES: tuple[str, ...] = ("thesis_lib.experiments.background", "thesis_lib.experiments.highway")
 
 
 @dataclass(frozen=True)
@@ -101,7 +101,11 @@ def to_jsonable(value: Any) -> Any:
         return value.item()
     if isinstance(value, float) and not np.isfinite(value):
         return None
-    return value
+    if isinstance(value, bytes):  # e.g. an animation: its size, not its content
+        return {"bytes": len(value)}
+    if value is None or isinstance(value, str | int | float | bool):
+        return value
+    return {"type": type(value).__name__, "repr": repr(value)[:500]}  # e.g. a fitted estimator
 
 
 def reproduce(id: str, *, profile: str | None = None, out_dir: Path | str = ".") -> tuple[Path, Path]:

@@ -396,8 +396,39 @@ class DQNResult:
     wall_time_s: float
 
 
+class _OneEnv:
+    """A single gymnasium env seen as a vector of one that resets itself when an episode ends."""
+
+    def __init__(self, env: gym.Env) -> None:
+        self.env = env
+        self.num_envs = 1
+        self.single_action_space = env.action_space
+        self.single_observation_space = env.observation_space
+
+    def reset(self, *, seed: int) -> tuple[np.ndarray, dict]:
+        obs, _ = self.env.reset(seed=seed)
+        return np.asarray(obs)[None], {}
+
+    def step(self, actions: np.ndarray):
+        obs, reward, terminated, truncated, _ = self.env.step(int(actions[0]))
+        info: dict[str, Any] = {}
+        if terminated or truncated:
+            info = {"final_obs": np.asarray(obs)[None], "_final_obs": np.array([True])}
+            obs, _ = self.env.reset()
+        return np.asarray(obs)[None], np.array([reward]), np.array([terminated]), np.array([truncated]), info
+
+
+def _as_vector(env: gym.Env | gym.vector.VectorEnv):
+    """``env`` itself if it is a vector env that resets sub-envs within the step, else a vector of one."""
+    if not isinstance(env, gym.vector.VectorEnv):
+        return _OneEnv(env)
+    if env.metadata.get("autoreset_mode") != gym.vector.AutoresetMode.SAME_STEP:
+        raise ValueError("a vector env must reset within the step (metadata autoreset_mode SAME_STEP)")
+    return env
+
+
 def train_dqn(
-    env: gym.Env,
+    env: gym.Env | gym.vector.VectorEnv,
     config: DQNConfig,
     *,
     seed: int,
@@ -412,11 +443,16 @@ def train_dqn(
     Actions are epsilon-greedy with ``argmax`` (E5) under :func:`epsilon_schedule`; targets come from
     :func:`td_targets` on ``s_{j+1}`` (E6), through the target network when ``config`` has one.
 
+    With a vector env of ``n`` copies (gymnasium ``VectorEnv``, same-step autoreset), each round
+    steps all copies, stores their ``n`` transitions and makes ``n`` gradient steps, so that the
+    ratio of updates to transitions stays one; ``total_steps`` counts transitions. A single env is
+    a vector of one, which is Algorithm 6 exactly.
+
     Parameters
     ----------
     env
-        A gymnasium env with a ``Discrete`` action space and a ``Box`` observation space (observations
-        are flattened to float32 vectors). It is reset with ``seed`` once, then without a seed.
+        A gymnasium env, or vector env, with a ``Discrete`` action space and a ``Box`` observation
+        space (observations are flattened to float32 vectors). It is reset with ``seed`` once.
     config
         The run's settings; :data:`DT_DQN` and :data:`DQN_TGT` are the spec's two configurations.
     seed
@@ -429,7 +465,8 @@ def train_dqn(
         exploration when that is > 0); its return values make ``eval_curve``. The policy reads the
         current weights, so ``eval_fn`` must use it before returning.
     eval_every
-        Steps between evaluations; needs ``eval_fn``. ``None``: only at the start and the end.
+        Steps between evaluations (a multiple of the number of copies); needs ``eval_fn``.
+        ``None``: only at the start and the end.
     progress_desc
         Label of the progress bar (:func:`thesis_lib.progress.progress`).
     """
@@ -437,15 +474,21 @@ def train_dqn(
         raise ValueError(f"config must be a DQNConfig, got {type(config).__name__}")
     if not _is_int(seed):
         raise ValueError(f"seed must be an int, got {seed!r}")
-    if eval_every is not None and (eval_fn is None or not _is_int(eval_every) or eval_every < 1):
-        raise ValueError(f"eval_every must be an integer >= 1 and needs eval_fn, got {eval_every!r}")
-    if not isinstance(env.action_space, gym.spaces.Discrete):
-        raise ValueError(f"env.action_space must be Discrete, got {env.action_space}")
-    if not isinstance(env.observation_space, gym.spaces.Box):
-        raise ValueError(f"env.observation_space must be Box, got {env.observation_space}")
+    envs = _as_vector(env)
+    n_envs = envs.num_envs
+    if eval_every is not None and (eval_fn is None or not _is_int(eval_every) or eval_every < 1
+                                   or eval_every % n_envs):
+        raise ValueError(f"eval_every must be a multiple of the {n_envs} env copies and needs eval_fn, "
+                         f"got {eval_every!r}")
+    if config.total_steps % n_envs:
+        raise ValueError(f"config.total_steps must be a multiple of the {n_envs} env copies")
+    if not isinstance(envs.single_action_space, gym.spaces.Discrete):
+        raise ValueError(f"env.action_space must be Discrete, got {envs.single_action_space}")
+    if not isinstance(envs.single_observation_space, gym.spaces.Box):
+        raise ValueError(f"env.observation_space must be Box, got {envs.single_observation_space}")
     start = time.perf_counter()
-    n_actions = int(env.action_space.n)
-    obs_dim = int(np.prod(env.observation_space.shape))
+    n_actions = int(envs.single_action_space.n)
+    obs_dim = int(np.prod(envs.single_observation_space.shape))
 
     # Independent streams: exploration, replay, evaluation policy; torch for the initial weights.
     seed_everything(int(seed))
@@ -470,68 +513,77 @@ def train_dqn(
     losses: list[float] = []
     loss_steps: list[int] = []
     n_updates = 0
-    episode_return, episode_length = 0.0, 0
+    episode_return, episode_length = np.zeros(n_envs), np.zeros(n_envs, dtype=np.int64)
 
-    obs = np.asarray(env.reset(seed=int(seed))[0], dtype=np.float32).reshape(-1)  # observe s_0
-    for step in progress(range(config.total_steps), desc=progress_desc or "DQN", total=config.total_steps):
-        # epsilon-greedy action (Algorithm 6, line 6; argmax, erratum E5)
-        epsilon = epsilon_schedule(step, burnin=config.burnin, total_steps=config.total_steps,
-                                   epsilon_min=config.epsilon_min)
-        if explore_rng.random() < epsilon:
-            action = int(explore_rng.integers(n_actions))
-        else:
-            action = int(act_greedily(obs[None])[0])
+    def gradient_step(batch: Batch, step: int) -> None:
+        nonlocal n_updates
+        # TD targets on s_{j+1} (line 10, erratum E6), from the target network when there is one
+        obs_b, next_obs_b = torch.from_numpy(batch.obs), torch.from_numpy(batch.next_obs)
+        with torch.no_grad():
+            next_q = (target_network or q_network)(next_obs_b)
+            targets = td_targets(torch.from_numpy(batch.rewards), next_q,
+                                 torch.from_numpy(batch.terminal), config.gamma)
+        # gradient step on the error of the taken actions only (line 11)
+        q_taken = q_network(obs_b).gather(1, torch.from_numpy(batch.actions)[:, None]).squeeze(1)
+        loss = _loss(config, q_taken, targets)
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+        n_updates += 1
+        losses.append(loss.item())
+        loss_steps.append(step)
+        # target network: hard sync theta' <- theta, or soft theta' <- tau theta + (1 - tau) theta'
+        if config.target_network == "hard" and n_updates % config.sync_every == 0:
+            target_network.load_state_dict(q_network.state_dict())
+        elif config.target_network == "soft":
+            with torch.no_grad():
+                for target_param, param in zip(target_network.parameters(), q_network.parameters()):
+                    target_param.lerp_(param, config.tau)
 
-        # execute a_t, observe r_t and s_{t+1} (line 7)
-        next_obs, reward, terminated, truncated, _ = env.step(action)
-        next_obs = np.asarray(next_obs, dtype=np.float32).reshape(-1)
-        episode_return += float(reward)
+    obs = np.asarray(envs.reset(seed=int(seed))[0], dtype=np.float32).reshape(n_envs, -1)  # observe s_0
+    rounds = range(0, config.total_steps, n_envs)
+    for step in progress(rounds, desc=progress_desc or "DQN", total=len(rounds)):
+        # epsilon-greedy actions (Algorithm 6, line 6; argmax, erratum E5), one age per transition
+        epsilon = np.array([epsilon_schedule(step + i, burnin=config.burnin, total_steps=config.total_steps,
+                                             epsilon_min=config.epsilon_min) for i in range(n_envs)])
+        explore = explore_rng.random(n_envs) < epsilon
+        actions = np.where(explore, explore_rng.integers(n_actions, size=n_envs), 0)
+        if not explore.all():
+            actions = np.where(explore, actions, act_greedily(obs))
+
+        # execute a_t, observe r_t and s_{t+1} (line 7); an ended episode's s_{t+1} is its final obs
+        next_obs, rewards, terminated, truncated, info = envs.step(actions)
+        next_obs = np.asarray(next_obs, dtype=np.float32).reshape(n_envs, -1)
+        ended = np.asarray(terminated) | np.asarray(truncated)
+        successor = next_obs.copy()
+        if ended.any():
+            final = np.asarray(info["final_obs"][ended].tolist(), dtype=np.float32).reshape(-1, obs_dim)
+            successor[ended] = final
+        episode_return += rewards
         episode_length += 1
 
-        # the transitions to learn from: a minibatch from replay (lines 8-9), or the current one (Alg. 5)
-        batch = None
-        if buffer is not None:
-            buffer.add(obs, action, reward, next_obs, terminated)
-            if len(buffer) >= config.start_learn_threshold:
-                batch = buffer.sample(config.batch_size)
-        else:
-            batch = Batch(obs[None], np.array([action]), np.array([reward], dtype=np.float32),
-                          next_obs[None], np.array([terminated]))
+        for i in range(n_envs):
+            # the transitions to learn from: a minibatch from replay (lines 8-9), or the current one (Alg. 5)
+            batch = None
+            if buffer is not None:
+                buffer.add(obs[i], int(actions[i]), float(rewards[i]), successor[i], bool(terminated[i]))
+                if len(buffer) >= config.start_learn_threshold:
+                    batch = buffer.sample(config.batch_size)
+            else:
+                batch = Batch(obs[i : i + 1], actions[i : i + 1].astype(np.int64),
+                              np.array([rewards[i]], dtype=np.float32), successor[i : i + 1],
+                              np.array([bool(terminated[i])]))
+            if batch is not None:
+                gradient_step(batch, step + i)
 
-        if batch is not None:
-            # TD targets on s_{j+1} (line 10, erratum E6), from the target network when there is one
-            obs_b, next_obs_b = torch.from_numpy(batch.obs), torch.from_numpy(batch.next_obs)
-            with torch.no_grad():
-                next_q = (target_network or q_network)(next_obs_b)
-                targets = td_targets(torch.from_numpy(batch.rewards), next_q,
-                                     torch.from_numpy(batch.terminal), config.gamma)
-            # gradient step on the error of the taken actions only (line 11)
-            q_taken = q_network(obs_b).gather(1, torch.from_numpy(batch.actions)[:, None]).squeeze(1)
-            loss = _loss(config, q_taken, targets)
-            optimizer.zero_grad()
-            loss.backward()
-            optimizer.step()
-            n_updates += 1
-            losses.append(loss.item())
-            loss_steps.append(step)
-
-            # target network: hard sync theta' <- theta, or soft theta' <- tau theta + (1 - tau) theta'
-            if config.target_network == "hard" and n_updates % config.sync_every == 0:
-                target_network.load_state_dict(q_network.state_dict())
-            elif config.target_network == "soft":
-                with torch.no_grad():
-                    for target_param, param in zip(target_network.parameters(), q_network.parameters()):
-                        target_param.lerp_(param, config.tau)
-
+        for i in np.nonzero(ended)[0]:  # the env has already observed a fresh s_0
+            episode_returns.append(float(episode_return[i]))
+            episode_lengths.append(int(episode_length[i]))
+            episode_return[i], episode_length[i] = 0.0, 0
         obs = next_obs
-        if terminated or truncated:  # new episode: observe a fresh s_0
-            episode_returns.append(episode_return)
-            episode_lengths.append(episode_length)
-            episode_return, episode_length = 0.0, 0
-            obs = np.asarray(env.reset()[0], dtype=np.float32).reshape(-1)
 
-        if eval_fn is not None and eval_every is not None and (step + 1) % eval_every == 0:
-            eval_curve.append((step + 1, eval_fn(eval_policy)))
+        if eval_fn is not None and eval_every is not None and (step + n_envs) % eval_every == 0:
+            eval_curve.append((step + n_envs, eval_fn(eval_policy)))
 
     if eval_fn is not None and eval_curve[-1][0] != config.total_steps:
         eval_curve.append((config.total_steps, eval_fn(eval_policy)))

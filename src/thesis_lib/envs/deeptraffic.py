@@ -476,12 +476,15 @@ class TrafficBatch:
         self.last_lane_change_ok[:] = False
         self.last_lane_change_ok[runs[ok]] = True
 
-    def decide(self, actions: np.ndarray | int) -> tuple[np.ndarray, np.ndarray]:
+    def decide(
+        self, actions: np.ndarray | int, on_frame: Callable[[TrafficBatch], None] | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Apply the ego's action in every road, then run frames up to the next decision frame.
 
         Returns the observation at that frame and the reward of the interval: the mean ego speed
         in mph (``reward="mph"``) or the game's ``(N - 60) / 20``. In engine 2.0 the action acts
-        once; in 1.x accelerate and decelerate act on every frame of the interval.
+        once; in 1.x accelerate and decelerate act on every frame of the interval. ``on_frame``,
+        if given, is called with the batch after every frame (to draw an animation).
         """
         action = np.broadcast_to(np.asarray(actions, dtype=np.int64), (self.n_runs,))
         if ((action < 0) | (action >= len(ACTIONS))).any():
@@ -495,6 +498,8 @@ class TrafficBatch:
             self.frame += 1
             frames += 1
             self._step_frame()
+            if on_frame is not None:
+                on_frame(self)
             if self.frame % self.config.frames_per_decision == 0 or self.frame >= self.config.frames_per_run - 1:
                 break
             if self.config.engine == "1.x":
@@ -686,22 +691,38 @@ def evaluate(
     runs: int = 500,
     seed: int = EVALUATION_SEED,
     batch_size: int = 500,
+    n_jobs: int = 1,
 ) -> Evaluation:
     """The DeepTraffic evaluation protocol: ``runs`` runs of ``config.frames_per_run`` frames.
 
     The policy is called once per decision frame on the observations of every road at once. A
     run's score is its mean ego speed in mph over all its frames; the game reports the median over
     500 runs of 2000 frames, thesis 002 (Fig 5.5) the mean and standard deviation.
+
+    ``n_jobs > 1`` splits the runs among that many processes (the policy must then be picklable);
+    each run depends on its own key only, so the scores are the same for any ``n_jobs`` and
+    ``batch_size``.
     """
+    if n_jobs < 1:
+        raise ValueError(f"n_jobs={n_jobs!r} must be at least 1")
     keys = run_keys(seed, runs)
-    scores = []
-    for start in range(0, runs, batch_size):
-        batch = TrafficBatch(config, keys[start : start + batch_size])
-        obs = batch.observe()
-        while not batch.run_over:
-            obs, _ = batch.decide(np.asarray(policy(obs)))
-        scores.append(batch.run_mph())
+    if n_jobs == 1:
+        return Evaluation(np.concatenate([
+            _run_scores(policy, config, keys[start : start + batch_size]) for start in range(0, runs, batch_size)
+        ]))
+    import joblib
+
+    chunks = np.array_split(keys, n_jobs)
+    scores = joblib.Parallel(n_jobs=n_jobs)(joblib.delayed(_run_scores)(policy, config, chunk) for chunk in chunks)
     return Evaluation(np.concatenate(scores))
+
+
+def _run_scores(policy: Policy, config: DeepTrafficConfig, keys: np.ndarray) -> np.ndarray:
+    batch = TrafficBatch(config, keys)
+    obs = batch.observe()
+    while not batch.run_over:
+        obs, _ = batch.decide(np.asarray(policy(obs)))
+    return batch.run_mph()
 
 
 # ----------------------------------------------------------------------------------------------
@@ -771,6 +792,51 @@ class DeepTrafficEnv(gym.Env):
         from thesis_lib.envs.deeptraffic_render import render_road
 
         return render_road(self.batch, 0)
+
+
+class DeepTrafficVectorEnv(gym.vector.VectorEnv):
+    """``num_envs`` roads stepped together: the :class:`TrafficBatch` as a gymnasium vector env.
+
+    Every road ends its episode on the same step (66 decisions for 2000 frames); the roads then
+    start again at once with fresh keys, within that step (same-step autoreset): the returned
+    observations are the new roads', the last ones are in ``info["final_obs"]``.
+    """
+
+    metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
+
+    def __init__(self, num_envs: int, **settings: object) -> None:
+        if not isinstance(num_envs, int) or num_envs < 1:
+            raise ValueError(f"num_envs={num_envs!r} must be a positive integer")
+        self.config = DeepTrafficConfig(**settings)  # type: ignore[arg-type]
+        self.num_envs = num_envs
+        self.single_action_space = gym.spaces.Discrete(len(ACTIONS))
+        low, high = _observation_bounds(self.config)
+        self.single_observation_space = gym.spaces.Box(low, high, dtype=np.float32)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
+        self._batch: TrafficBatch | None = None
+
+    def _new_roads(self) -> np.ndarray:
+        keys = self.np_random.integers(0, 2**63, size=self.num_envs, dtype=np.uint64)
+        self._batch = TrafficBatch(self.config, keys)
+        return self._batch.observe()
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            self._np_random, self._np_random_seed = gym.utils.seeding.np_random(seed)
+        return self._new_roads(), {}
+
+    def step(self, actions):
+        if self._batch is None:
+            raise RuntimeError("call reset() before step()")
+        obs, reward = self._batch.decide(np.asarray(actions))
+        done = self.config.frames_per_run - 1 - self._batch.frame < self.config.frames_per_decision
+        truncated = np.full(self.num_envs, done)
+        info: dict = {}
+        if done:
+            info = {"final_obs": obs, "_final_obs": truncated.copy()}
+            obs = self._new_roads()
+        return obs, reward.astype(np.float64), np.zeros(self.num_envs, dtype=bool), truncated, info
 
 
 def _observation_bounds(config: DeepTrafficConfig) -> tuple[np.ndarray, np.ndarray]:

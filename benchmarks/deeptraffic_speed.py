@@ -1,0 +1,105 @@
+"""Speed of the DeepTraffic re-implementation, against highway-env measured in the same run.
+
+    .venv/bin/python benchmarks/deeptraffic_speed.py [--runs 500] [--frames 2000] [--json]
+
+Measures (one process, one thread):
+- the batched evaluation protocol: ``runs`` x ``frames`` frames of the do-nothing policy
+  (target: the full 500 x 2000 evaluation of one policy in 5 s or less on one core);
+- the gymnasium view (one road): decisions per second, and frames per second (30 per decision);
+- highway-env's ``highway-fast-v0``: steps (decisions) per second, with random actions.
+
+It prints each rate and the ratios between them. This is a benchmark, not a test: timings on shared
+machines are noisy, so only the ratios measured in one run are comparable.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+import warnings
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
+
+from thesis_lib.envs import deeptraffic as dt  # noqa: E402
+
+
+def batched_evaluation(runs: int, frames: int) -> dict[str, float]:
+    config = dt.DeepTrafficConfig(frames_per_run=frames)
+    start = time.perf_counter()
+    dt.evaluate(dt.fixed_policy("noop"), config, runs=runs)
+    seconds = time.perf_counter() - start
+    return {"seconds": seconds, "frames_per_s": runs * frames / seconds}
+
+
+def single_env(decisions: int) -> dict[str, float]:
+    env = gym.make("thesis_lib/DeepTraffic-v0")
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    start = time.perf_counter()
+    for _ in range(decisions):
+        _, _, terminated, truncated, _ = env.step(int(rng.integers(5)))
+        if terminated or truncated:
+            env.reset()
+    seconds = time.perf_counter() - start
+    frames_per_decision = env.unwrapped.config.frames_per_decision
+    return {"decisions_per_s": decisions / seconds, "frames_per_s": decisions * frames_per_decision / seconds}
+
+
+def highway_env(steps: int) -> dict[str, float]:
+    import highway_env  # noqa: F401  (registers the environments)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        env = gym.make("highway-fast-v0")
+        env.reset(seed=0)
+        start = time.perf_counter()
+        for _ in range(steps):
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+            if terminated or truncated:
+                env.reset()
+        seconds = time.perf_counter() - start
+    return {"decisions_per_s": steps / seconds}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--runs", type=int, default=500)
+    parser.add_argument("--frames", type=int, default=2000)
+    parser.add_argument("--decisions", type=int, default=1000, help="steps of each single env")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:
+        pass
+    result = {
+        "batched": batched_evaluation(args.runs, args.frames),
+        "single": single_env(args.decisions),
+        "highway_fast": highway_env(args.decisions),
+    }
+    result["ratios"] = {
+        "batched_over_single_frames": result["batched"]["frames_per_s"] / result["single"]["frames_per_s"],
+        "single_over_highway_decisions": result["single"]["decisions_per_s"]
+        / result["highway_fast"]["decisions_per_s"],
+    }
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return
+    b, s, h, r = result["batched"], result["single"], result["highway_fast"], result["ratios"]
+    print(f"batched evaluation: {args.runs} runs x {args.frames} frames in {b['seconds']:.2f} s "
+          f"({b['frames_per_s']:,.0f} frames/s; target <= 5 s for 500 x 2000)")
+    print(f"single env:         {s['decisions_per_s']:,.0f} decisions/s ({s['frames_per_s']:,.0f} frames/s)")
+    print(f"highway-fast-v0:    {h['decisions_per_s']:,.0f} decisions/s")
+    print(f"ratio batched / single (frames):       {r['batched_over_single_frames']:.1f}x")
+    print(f"ratio single / highway-fast (decisions): {r['single_over_highway_decisions']:.1f}x")
+
+
+if __name__ == "__main__":
+    main()

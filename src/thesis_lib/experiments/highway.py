@@ -1,0 +1,800 @@
+"""Experiments of Part III: FQI with tree ensembles vs DQN on DeepTraffic (thesis 002 ch. 5, reconstructed).
+
+Thesis 002's experiment chapter is missing from the source, so its protocol is reconstructed
+(spec sec. 4): every value below that the thesis does not state is a field of
+:class:`ProtocolConfig` or :class:`DQNRunConfig`, marked REC in its docstring, and the budgets
+(batch sizes, iterations, runs, transitions) come from ``profiles.budget("highway")``.
+
+One function per figure or table, each returning plain data:
+
+- :func:`baselines`: the fixed policies under the game's protocol (claim C14);
+- :func:`fqi_experiment`: batches R (random) and E (epsilon-greedy around the recovered policy),
+  FQI with extra-trees on both, evaluated at every iteration (Figs 5.5 and 5.6; C1, C4-C6);
+- :func:`dqn_experiment`: DT-DQN's learning curve (C3, C15) and the Fig 5.3 network;
+- :func:`data_efficiency`: FQI and DQN at equal numbers of transitions (C2);
+- :func:`tree_families`: FQI with each tree family of sec. 3.3 (C7, C12);
+- :func:`sb3_reference`: stable-baselines3's DQN on the same env and budget, to calibrate ours;
+- :func:`claims`: the Part's ledger, C1 to C16.
+"""
+
+from __future__ import annotations
+
+import copy
+import io
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from thesis_lib import plotting_highway as plotting
+from thesis_lib.algorithms import dqn as dqn_lib
+from thesis_lib.algorithms.fqi import FQIIteration, QFunction, Transitions, fitted_q_iteration
+from thesis_lib.algorithms.trees import CONVERGENT, ensemble_kernel, make_regressor
+from thesis_lib.claims import ClaimRecord, Verdict, fraction_verdict, judge
+from thesis_lib.envs import deeptraffic as dt
+from thesis_lib.profiles import budget, current_profile
+from thesis_lib.registry import register_claims, register_figure
+from thesis_lib.runner import run_jobs
+from thesis_lib.stats import mean_ci
+
+NOTEBOOK_SIMULATOR = "notebooks/highway/deeptraffic.md"
+NOTEBOOK_TREES = "notebooks/highway/fqi_trees.md"
+NOTEBOOK_DQN = "notebooks/highway/dqn.md"
+NOTEBOOK_FQI = "notebooks/highway/fqi_experiments.md"
+NOTEBOOK_CLAIMS = "notebooks/highway/conclusions.md"
+BASE_SEED = 2020
+DECISIONS_PER_EPISODE = 66  # full 30-frame decisions in a 2000-frame run (spec sec. 3.4)
+GAME_WINDOW = dict(lanes_side=1, patches_ahead=10, patches_behind=0)  # the settings of the EXT numbers
+BASELINES = ("noop", "accelerate", "decelerate", "random", "gap-seeking")
+
+
+# --- the protocol --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ProtocolConfig:
+    """The reconstructed FQI protocol of thesis 002 ch. 5 (spec sec. 4.2-4.5).
+
+    Thesis values: the regressor (extra-trees), the two batches (pure random; epsilon-greedy around a
+    recovered policy) and the 500 evaluation runs. Everything else is REC:
+
+    - ``env``: the "relative grid" of Fig 5.4 is unknown; the default is the compact relative
+      encoding (per lane: free patches and speed of the car ahead and behind, a car alongside; the
+      ego's speed, lane, gas, lane-change flag), 29 features for a 5-lane, 20 + 5 patch window;
+    - ``gamma`` 0.9; ``epsilon`` 0.2 (batch E); extra-trees with K = all inputs, no bootstrap;
+    - ``batch_transitions``, ``fqi_iterations``, ``n_trees``, ``min_samples_split``, ``eval_runs``:
+      the profile's budget (spec sec. 4.8: 50k, 30, 50, 2, 500 at thesis scale).
+    """
+
+    env: dt.DeepTrafficConfig = dt.DeepTrafficConfig(observation="compact")
+    gamma: float = 0.9
+    epsilon: float = 0.2
+    regressor: str = "extra-trees"
+    batch_transitions: int = 49_500
+    fqi_iterations: int = 30
+    n_trees: int = 50
+    min_samples_split: int = 2
+    eval_runs: int = 500
+    n_jobs: int = 2
+
+    def __post_init__(self) -> None:
+        if self.batch_transitions % DECISIONS_PER_EPISODE:
+            raise ValueError(f"batch_transitions must be a multiple of {DECISIONS_PER_EPISODE} (whole runs)")
+        if not 0.0 <= self.epsilon <= 1.0:
+            raise ValueError(f"epsilon={self.epsilon!r} must lie in [0, 1]")
+
+
+def protocol(profile: str | None = None, **changes) -> ProtocolConfig:
+    """The protocol with the profile's budgets (and any field overridden by ``changes``)."""
+    b = budget("highway", profile)
+    config = ProtocolConfig(
+        batch_transitions=b["batch_transitions"], fqi_iterations=b["fqi_iterations"], n_trees=b["n_trees"],
+        min_samples_split=b["min_samples_split"], eval_runs=b["eval_runs"],
+    )
+    return replace(config, **changes)
+
+
+@dataclass
+class GreedyQ:
+    """The greedy policy of a Q-function, ties toward action 0 (spec sec. 4.5); picklable."""
+
+    q_function: QFunction
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return self.q_function.greedy(obs)
+
+
+@dataclass
+class EpsilonGreedy:
+    """With probability epsilon a uniformly random action, else ``policy``'s (the batch E behaviour)."""
+
+    policy: dt.Policy
+    epsilon: float
+    seed: int
+    _rng: np.random.Generator = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self._rng = np.random.default_rng(self.seed)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        actions = np.asarray(self.policy(obs))
+        explore = self._rng.random(len(obs)) < self.epsilon
+        return np.where(explore, self._rng.integers(0, len(dt.ACTIONS), size=len(obs)), actions)
+
+
+def collect_batch(policy: dt.Policy, env: dt.DeepTrafficConfig, n_transitions: int, seed: int) -> Transitions:
+    """A batch of whole runs of 66 decisions following ``policy`` (spec sec. 4.3).
+
+    Transitions are never terminal: DeepTraffic has no terminal states, and the end of a run is a
+    truncation, so FQI always bootstraps (spec sec. 6 item 13).
+    """
+    runs = n_transitions // DECISIONS_PER_EPISODE
+    batch = dt.TrafficBatch(env, dt.run_keys(seed, runs))
+    states, actions, rewards, next_states = [], [], [], []
+    obs = batch.observe()
+    for _ in range(DECISIONS_PER_EPISODE):
+        action = np.asarray(policy(obs))
+        next_obs, reward = batch.decide(action)
+        states.append(obs), actions.append(action), rewards.append(reward), next_states.append(next_obs)
+        obs = next_obs
+
+    def stack(rows: list[np.ndarray]) -> np.ndarray:  # run-major order: each run's decisions in a row
+        return np.stack(rows, axis=1).reshape(runs * DECISIONS_PER_EPISODE, *rows[0].shape[1:])
+
+    return Transitions(stack(states), stack(actions), stack(rewards), stack(next_states),
+                       np.zeros(runs * DECISIONS_PER_EPISODE, dtype=bool))
+
+
+# --- baselines ----------------------------------------------------------------------------------------
+
+
+def baseline_policy(name: str, env: dt.DeepTrafficConfig, seed: int) -> dt.Policy:
+    if name == "gap-seeking":
+        return dt.gap_seeking_policy(env)
+    return dt.fixed_policy(name, seed=seed)
+
+
+def baselines_run(config: ProtocolConfig, seed: int) -> dict[str, np.ndarray]:
+    """Per-run mph of every baseline policy, on the shared evaluation seeds."""
+    return {
+        name: dt.evaluate(baseline_policy(name, config.env, seed), config.env, runs=config.eval_runs).runs_mph
+        for name in BASELINES
+    }
+
+
+@register_figure("highway/baselines", title="DeepTraffic baselines: per-run mean speed of fixed policies",
+                 notebook=NOTEBOOK_SIMULATOR, plot=plotting.plot_dt_baselines)
+def baselines(profile: str | None = None) -> dict[str, np.ndarray]:
+    """The fixed policies (do-nothing, accelerate, decelerate, random, gap-seeking) over ``eval_runs`` runs."""
+    return run_jobs(baselines_run, [(protocol(profile), BASE_SEED)], desc="baselines")[0]
+
+
+# --- FQI over iterations (Figs 5.5, 5.6) -------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FQICurve:
+    """FQI on one batch: the greedy policy's evaluation and the convergence record at each iteration."""
+
+    mean: np.ndarray  # per-iteration mean over runs (mph)
+    sd: np.ndarray
+    median: np.ndarray
+    ci_low: np.ndarray  # 95% bootstrap interval of the mean over runs
+    ci_high: np.ndarray
+    sup_diff: np.ndarray  # ||Q_n - Q_{n-1}||_inf on the batch rows
+    q_min: np.ndarray
+    q_max: np.ndarray
+    lower_bound: np.ndarray  # eq. 3.5, the sharp form
+    upper_bound: np.ndarray
+    abs_bound: float  # B_r / (1 - gamma)
+    within_bounds: np.ndarray
+    fit_seconds: np.ndarray
+    best_iteration: int  # 1-based
+    best_runs_mph: np.ndarray
+    final_runs_mph: np.ndarray
+
+    @property
+    def iterations(self) -> np.ndarray:
+        return np.arange(1, len(self.mean) + 1)
+
+
+def _fqi_curve(batch: Transitions, config: ProtocolConfig, seed: int, desc: str) -> tuple[FQICurve, QFunction]:
+    """Run FQI and evaluate the greedy policy of every iterate; return the curve and the best iterate."""
+    per_run: list[np.ndarray] = []
+    best: dict[str, object] = {"mean": -np.inf}
+
+    def evaluate(n: int, q_function: QFunction) -> float:
+        runs_mph = dt.evaluate(GreedyQ(q_function), config.env, runs=config.eval_runs, n_jobs=config.n_jobs).runs_mph
+        per_run.append(runs_mph)
+        if runs_mph.mean() > best["mean"]:
+            best.update(mean=runs_mph.mean(), n=n, q=copy.deepcopy(q_function))
+        return float(runs_mph.mean())
+
+    def regressor(n: int):
+        return make_regressor(config.regressor, n_estimators=config.n_trees, min_samples_split=config.min_samples_split,
+                              random_state=seed + n, n_jobs=config.n_jobs)
+
+    result = fitted_q_iteration(batch, regressor, n_actions=len(dt.ACTIONS), gamma=config.gamma,
+                                n_iterations=config.fqi_iterations, callback=evaluate, progress_desc=desc)
+    runs = np.array(per_run)
+    low, high = zip(*(mean_ci(r)[1:] for r in runs)) if len(runs[0]) > 1 else (runs.mean(1), runs.mean(1))
+    iterations: list[FQIIteration] = result.iterations
+    curve = FQICurve(
+        mean=runs.mean(axis=1), sd=runs.std(axis=1, ddof=1), median=np.median(runs, axis=1),
+        ci_low=np.array(low, float), ci_high=np.array(high, float),
+        sup_diff=np.array([it.sup_diff for it in iterations]), q_min=np.array([it.q_min for it in iterations]),
+        q_max=np.array([it.q_max for it in iterations]),
+        lower_bound=np.array([it.lower_bound for it in iterations]),
+        upper_bound=np.array([it.upper_bound for it in iterations]), abs_bound=iterations[0].abs_bound,
+        within_bounds=np.array([it.within_abs_bound and it.within_sharp_bounds for it in iterations]),
+        fit_seconds=np.array([it.fit_seconds for it in iterations]),
+        best_iteration=int(best["n"]), best_runs_mph=runs[int(best["n"]) - 1], final_runs_mph=runs[-1],
+    )
+    return curve, best["q"]  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class FQIExperiment:
+    """Both batches of thesis 002 Fig 5.5/5.6 and FQI on each."""
+
+    config: ProtocolConfig
+    rewards_random: np.ndarray  # batch R's rewards (mph), Fig 5.6a
+    rewards_egreedy: np.ndarray  # batch E's, Fig 5.6b
+    random: FQICurve  # Fig 5.5a
+    egreedy: FQICurve  # Fig 5.5b
+    animation_gif: bytes  # the best batch-E policy driving, for the book
+
+
+def fqi_experiment_run(config: ProtocolConfig, seed: int) -> FQIExperiment:
+    """Batch R, FQI on it, the recovered policy (its best iterate), batch E around it, FQI on E."""
+    batch_r = collect_batch(dt.fixed_policy("random", seed=seed), config.env, config.batch_transitions, seed)
+    curve_r, recovered = _fqi_curve(batch_r, config, seed, "FQI on batch R")
+    behaviour = EpsilonGreedy(GreedyQ(recovered), config.epsilon, seed + 1)
+    batch_e = collect_batch(behaviour, config.env, config.batch_transitions, seed + 1)
+    curve_e, best_e = _fqi_curve(batch_e, config, seed + 1000, "FQI on batch E")
+    return FQIExperiment(config, batch_r.rewards, batch_e.rewards, curve_r, curve_e,
+                         animation_gif(GreedyQ(best_e), config.env, seed=seed))
+
+
+def fqi_experiment(profile: str | None = None) -> FQIExperiment:
+    """The cached FQI experiment under ``profile`` (one seed; see the chapter for the budget)."""
+    return run_jobs(fqi_experiment_run, [(protocol(profile), BASE_SEED)], desc="FQI experiment")[0]
+
+
+@dataclass(frozen=True)
+class Fig55:
+    experiment: FQIExperiment
+    baselines: dict[str, np.ndarray]
+    dqn_mean: float
+
+
+@register_figure("highway/fig-5.5", title="FQI with extra-trees: mean speed over iterations, batches R and E",
+                 notebook=NOTEBOOK_FQI, plot=plotting.plot_fqi_iterations)
+def fig_5_5(profile: str | None = None) -> Fig55:
+    return Fig55(fqi_experiment(profile), baselines(profile), float(dqn_experiment(profile).final_runs_mph.mean()))
+
+
+@register_figure("highway/fig-5.6", title="Reward distributions of batch R and batch E",
+                 notebook=NOTEBOOK_FQI, plot=plotting.plot_batch_rewards)
+def fig_5_6(profile: str | None = None) -> FQIExperiment:
+    return fqi_experiment(profile)
+
+
+@register_figure("highway/fqi-bound", title="FQI iterates against the bound of eq. 3.5, and their successive gaps",
+                 notebook=NOTEBOOK_FQI, plot=plotting.plot_fqi_bound)
+def fqi_bound(profile: str | None = None) -> FQIExperiment:
+    return fqi_experiment(profile)
+
+
+def animation_gif(policy: dt.Policy, env: dt.DeepTrafficConfig, *, seed: int, decisions: int = 12,
+                  frame_step: int = 3) -> bytes:
+    """A GIF of ``policy`` driving one road, its perception window drawn on (every ``frame_step``-th frame)."""
+    from PIL import Image
+
+    from thesis_lib.envs.deeptraffic_render import render_road
+
+    batch = dt.TrafficBatch(env, dt.run_keys(seed + 7, 1))
+    images: list[Image.Image] = []
+
+    def draw(b: dt.TrafficBatch) -> None:
+        if b.frame % frame_step == 0:
+            images.append(Image.fromarray(render_road(b, 0, overlay="perception", scale=1)))
+
+    obs = batch.observe()
+    for _ in range(decisions):
+        obs, _ = batch.decide(np.asarray(policy(obs)), on_frame=draw)
+    out = io.BytesIO()
+    images[0].save(out, format="GIF", save_all=True, append_images=images[1:], duration=45, loop=0)
+    return out.getvalue()
+
+
+# --- DQN (Fig 5.3, the learning curve) --------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class DQNRunConfig:
+    """DT-DQN on DeepTraffic (spec sec. 4.6; every value REC, the thesis's being lost with its ch. 5).
+
+    - ``env``: the game's own learning input (the grid cut-out, map / 100) over the same 5-lane,
+      20 + 5 patch window as FQI: 125 inputs; the reward is the game's ``(N - 60) / 20``, the signal
+      its ConvNetJS brain learned from (affine in mph, so the same task);
+    - ``dqn``: the ConvNetJS-like configuration of :data:`thesis_lib.algorithms.dqn.DT_DQN`, with the
+      profile's number of transitions;
+    - ``n_envs``: roads stepped together, each transition still followed by one update.
+    """
+
+    env: dt.DeepTrafficConfig = dt.DeepTrafficConfig(observation="grid", reward="deeptraffic")
+    dqn: dqn_lib.DQNConfig = dqn_lib.DT_DQN
+    n_envs: int = 10
+    eval_every: int = 10_000
+    eval_runs: int = 50
+    final_eval_runs: int = 500
+
+
+def dqn_config(profile: str | None = None) -> DQNRunConfig:
+    b = budget("highway", profile)
+    steps = b["dqn_steps"]
+    agent = replace(dqn_lib.DT_DQN, total_steps=steps, burnin=min(dqn_lib.DT_DQN.burnin, steps // 10),
+                    experience_size=min(dqn_lib.DT_DQN.experience_size, steps))
+    return DQNRunConfig(dqn=agent, eval_every=b["dqn_eval_every"], eval_runs=b["dqn_eval_runs"],
+                        final_eval_runs=b["eval_runs"])
+
+
+@dataclass(frozen=True)
+class DQNRun:
+    config: DQNRunConfig
+    steps: np.ndarray  # transitions at each evaluation
+    mean: np.ndarray  # mean speed (mph) of the greedy policy over eval_runs runs
+    sd: np.ndarray
+    final_runs_mph: np.ndarray  # the final policy over final_eval_runs runs
+    layers: list[dict]  # the network, for Fig 5.3
+    wall_time_s: float
+
+
+def dqn_run(config: DQNRunConfig, seed: int) -> DQNRun:
+    """Train DT-DQN, evaluating the greedy policy every ``eval_every`` transitions."""
+    eval_env = replace(config.env, reward="mph")
+
+    def evaluate(policy: dt.Policy) -> tuple[float, float]:
+        result = dt.evaluate(policy, eval_env, runs=config.eval_runs)
+        return result.mean, result.sd
+
+    envs = dt.DeepTrafficVectorEnv(config.n_envs, **_settings(config.env))
+    result = dqn_lib.train_dqn(envs, config.dqn, seed=seed, eval_fn=evaluate, eval_every=config.eval_every,
+                               progress_desc="DT-DQN")
+    final = dt.evaluate(dqn_lib.greedy_policy(result.network), eval_env, runs=config.final_eval_runs)
+    steps, values = zip(*result.eval_curve)
+    return DQNRun(config, np.array(steps), np.array([v[0] for v in values]), np.array([v[1] for v in values]),
+                  final.runs_mph, dqn_lib.layer_table(result.network), result.wall_time_s)
+
+
+def _settings(env: dt.DeepTrafficConfig) -> dict:
+    from dataclasses import asdict
+
+    return asdict(env)
+
+
+@register_figure("highway/dqn-learning-curve", title="DT-DQN on DeepTraffic: mean speed against transitions",
+                 notebook=NOTEBOOK_DQN, plot=plotting.plot_dqn_curve)
+def dqn_experiment(profile: str | None = None) -> DQNRun:
+    """DT-DQN under the profile's budget (one seed)."""
+    return run_jobs(dqn_run, [(dqn_config(profile), BASE_SEED)], desc="DT-DQN")[0]
+
+
+@register_figure("highway/fig-5.3", title="The DQN network, drawn from the model",
+                 notebook=NOTEBOOK_DQN, plot=plotting.plot_network)
+def fig_5_3(profile: str | None = None) -> list[dict]:
+    """The layers of the DT-DQN network (built, not trained: the drawing needs only its shape)."""
+    config = dqn_config(profile)
+    network = dqn_lib.QNetwork(config.env.obs_dim, len(dt.ACTIONS), config.dqn.hidden)
+    return dqn_lib.layer_table(network)
+
+
+# --- stable-baselines3 reference -------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SB3Config:
+    """stable-baselines3's DQN with its own defaults, on the same env, transitions and gamma as DT-DQN.
+
+    Ten roads stepped together, a training round every step (ten transitions) with three gradient
+    steps: about SB3's default of one update per four transitions.
+    """
+
+    env: dt.DeepTrafficConfig = dt.DeepTrafficConfig(observation="grid", reward="deeptraffic")
+    total_steps: int = 50_000
+    gamma: float = 0.9
+    n_envs: int = 10
+    gradient_steps: int = 3
+    eval_runs: int = 500
+
+
+def sb3_run(config: SB3Config, seed: int) -> np.ndarray:
+    """Train SB3's DQN and return the per-run mph of its greedy policy."""
+    import torch
+    from stable_baselines3 import DQN
+
+    from thesis_lib.envs.deeptraffic_sb3 import DeepTrafficSB3VecEnv
+
+    torch.set_num_threads(1)
+    envs = DeepTrafficSB3VecEnv(config.n_envs, seed=seed, **_settings(config.env))
+    model = DQN("MlpPolicy", envs, gamma=config.gamma, train_freq=1, gradient_steps=config.gradient_steps,
+                learning_starts=1_000, buffer_size=min(100_000, config.total_steps), seed=seed, device="cpu",
+                target_update_interval=max(config.total_steps // 50, 100), verbose=0)
+    model.learn(total_timesteps=config.total_steps)
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        return model.predict(obs, deterministic=True)[0]
+
+    return dt.evaluate(policy, replace(config.env, reward="mph"), runs=config.eval_runs).runs_mph
+
+
+def sb3_reference(profile: str | None = None) -> np.ndarray:
+    b = budget("highway", profile)
+    config = SB3Config(total_steps=b["dqn_steps"], eval_runs=b["eval_runs"])
+    return run_jobs(sb3_run, [(config, BASE_SEED)], desc="SB3 DQN")[0]
+
+
+# --- data efficiency (C2) ------------------------------------------------------------------------------
+
+
+def fqi_final_run(config: ProtocolConfig, seed: int) -> np.ndarray:
+    """FQI on a random batch of ``config.batch_transitions``: per-run mph of the last iterate."""
+    batch = collect_batch(dt.fixed_policy("random", seed=seed), config.env, config.batch_transitions, seed)
+    result = fitted_q_iteration(
+        batch,
+        lambda n: make_regressor(config.regressor, n_estimators=config.n_trees,
+                                 min_samples_split=config.min_samples_split, random_state=seed + n, n_jobs=1),
+        n_actions=len(dt.ACTIONS), gamma=config.gamma, n_iterations=config.fqi_iterations,
+    )
+    return dt.evaluate(GreedyQ(result.q_function), config.env, runs=config.eval_runs).runs_mph
+
+
+@dataclass(frozen=True)
+class DataEfficiency:
+    fqi_transitions: np.ndarray
+    fqi_mean: np.ndarray
+    fqi_sd: np.ndarray
+    dqn: DQNRun
+    sb3_mean: float
+    baselines: dict[str, float]
+
+
+@register_figure("highway/data-efficiency", title="FQI against DQN at equal numbers of transitions",
+                 notebook=NOTEBOOK_CLAIMS, plot=plotting.plot_data_efficiency)
+def data_efficiency(profile: str | None = None) -> DataEfficiency:
+    """FQI (random batches of a quarter, a half and all of the main batch size; its final iterate)
+    against DT-DQN's curve, with SB3's DQN and the baselines."""
+    main = protocol(profile)
+    sizes = sorted({max(DECISIONS_PER_EPISODE, main.batch_transitions // k // DECISIONS_PER_EPISODE
+                        * DECISIONS_PER_EPISODE) for k in (4, 2)})
+    jobs = [(replace(main, batch_transitions=n, n_jobs=1), BASE_SEED + 17) for n in sizes]
+    runs = run_jobs(fqi_final_run, jobs, desc="FQI by batch size")
+    full = fqi_experiment(profile).random.final_runs_mph
+    per_size = [*runs, full]
+    base = baselines(profile)
+    return DataEfficiency(
+        fqi_transitions=np.array([*sizes, main.batch_transitions]),
+        fqi_mean=np.array([r.mean() for r in per_size]), fqi_sd=np.array([r.std(ddof=1) for r in per_size]),
+        dqn=dqn_experiment(profile), sb3_mean=float(sb3_reference(profile).mean()),
+        baselines={name: float(base[name].mean()) for name in ("noop", "random")},
+    )
+
+
+# --- the tree families of sec. 3.3 (C7, C12) --------------------------------------------------------------
+
+TREE_FAMILIES = ("cart", "bagging", "extra-trees", "totally-randomized", "kd-tree")
+
+
+@dataclass(frozen=True)
+class TreeFamilyConfig:
+    protocol: ProtocolConfig
+    family: str
+
+
+@dataclass(frozen=True)
+class TreeFamilyRun:
+    family: str
+    sup_diff: np.ndarray
+    within_bounds: np.ndarray
+    runs_mph: np.ndarray  # the last iterate's greedy policy
+    kernel_row_sum_error: float  # max |sum_i k(x_i, z) - 1| over query points (eq. 3.3)
+    fit_seconds: float
+
+
+def tree_family_run(config: TreeFamilyConfig, seed: int) -> TreeFamilyRun:
+    """FQI with one regressor family on a small random batch; convergence, kernel and final policy."""
+    p = config.protocol
+    batch = collect_batch(dt.fixed_policy("random", seed=seed), p.env, p.batch_transitions, seed)
+    convergent = CONVERGENT[config.family]
+    shared = make_regressor(config.family, n_estimators=p.n_trees, min_samples_split=p.min_samples_split,
+                            random_state=seed, n_jobs=1)
+
+    def regressor(n: int):  # the convergent families keep one structure, the others re-grow each time
+        if convergent:
+            return shared
+        return make_regressor(config.family, n_estimators=p.n_trees, min_samples_split=p.min_samples_split,
+                              random_state=seed + n, n_jobs=1)
+
+    result = fitted_q_iteration(batch, regressor, n_actions=len(dt.ACTIONS), gamma=p.gamma,
+                                n_iterations=p.fqi_iterations)
+    inputs = np.column_stack([batch.states, batch.actions])
+    queries = np.column_stack([batch.next_states[:200], np.zeros(min(200, len(batch)))])
+    kernel = ensemble_kernel(result.q_function.regressor, inputs, queries)
+    runs_mph = dt.evaluate(GreedyQ(result.q_function), p.env, runs=p.eval_runs).runs_mph
+    return TreeFamilyRun(
+        family=config.family, sup_diff=np.array([it.sup_diff for it in result.iterations]),
+        within_bounds=np.array([it.within_abs_bound and it.within_sharp_bounds for it in result.iterations]),
+        runs_mph=runs_mph, kernel_row_sum_error=float(np.abs(np.asarray(kernel.sum(axis=1)).ravel() - 1).max()),
+        fit_seconds=float(sum(it.fit_seconds for it in result.iterations)),
+    )
+
+
+@register_figure("highway/tree-families", title="FQI with each tree family: convergence and performance",
+                 notebook=NOTEBOOK_TREES, plot=plotting.plot_tree_families)
+def tree_families(profile: str | None = None) -> dict[str, TreeFamilyRun]:
+    b = budget("highway", profile)
+    p = protocol(profile, batch_transitions=b["tree_transitions"], fqi_iterations=b["tree_iterations"],
+                 eval_runs=b["tree_eval_runs"], n_jobs=1)
+    runs = run_jobs(tree_family_run, [(TreeFamilyConfig(p, f), BASE_SEED + 5) for f in TREE_FAMILIES],
+                    desc="tree families")
+    return {run.family: run for run in runs}
+
+
+# --- fitted value iteration and Gordon's theorem (C8); Fig 3.1 ---------------------------------------------
+
+
+@dataclass(frozen=True)
+class FVICheck:
+    gamma: float
+    averager_gaps: np.ndarray  # ||V_{t+1} - V_t||_inf on a random MDP, k-NN averager
+    averager_error: float  # ||V_FVI - V_exact fixed point of Pi T*||_inf after the run
+    counterexample_ls: np.ndarray  # |w_t| of least squares on the two-state example
+    counterexample_avg: np.ndarray  # ||V_t||_inf of the averager on it
+
+
+@register_figure("highway/fvi-gordon", title="Fitted value iteration with an averager and with least squares",
+                 notebook=NOTEBOOK_TREES, plot=plotting.plot_fvi_check)
+def fvi_check(profile: str | None = None, gamma: float = 0.9, n_iterations: int = 60) -> FVICheck:
+    """Theorem 3 on a random 30-state MDP with a 3-NN averager on 12 support states, and the
+    two-state example on which least squares diverges (``gamma > 5/6``) while an averager converges."""
+    from thesis_lib.algorithms import fqi, tabular
+
+    del profile  # exact and instant: the same under every profile
+    mdp = tabular.random_mdp(30, 4, gamma=gamma, seed=BASE_SEED)
+    rng = np.random.default_rng(BASE_SEED)
+    features = rng.random((30, 2))
+    support = np.sort(rng.choice(30, size=12, replace=False))
+    averager = fqi.KNNAverager(features, k=3)
+    run = fqi.fitted_value_iteration(mdp, support, averager, n_iterations=n_iterations)
+    longer = fqi.fitted_value_iteration(mdp, support, averager, n_iterations=n_iterations * 10)
+    example, phi = fqi.tsitsiklis_van_roy_example(gamma)
+    start = np.array([1.0, 2.0])
+    ls = fqi.fitted_value_iteration(example, [0, 1], fqi.LeastSquaresLinear(phi), n_iterations=120, V0=start)
+    avg = fqi.fitted_value_iteration(example, [0, 1], fqi.KNNAverager(phi, k=2), n_iterations=120, V0=start)
+    return FVICheck(gamma, run.sup_diffs, float(np.abs(run.values - longer.values).max()),
+                    np.abs(ls.values_history[:, 0]), np.abs(avg.values_history).max(axis=1))
+
+
+@dataclass(frozen=True)
+class TreePartition:
+    inputs: np.ndarray
+    targets: np.ndarray
+    tree: object  # a fitted DecisionTreeRegressor
+
+
+@register_figure("highway/fig-3.1", title="A regression tree: the partition of the input space and the tree",
+                 notebook=NOTEBOOK_TREES, plot=plotting.plot_tree_partition)
+def fig_3_1(profile: str | None = None) -> TreePartition:
+    """A CART tree with six leaves fitted on noisy samples of a 2-D function."""
+    from sklearn.tree import DecisionTreeRegressor
+
+    del profile
+    rng = np.random.default_rng(BASE_SEED)
+    x = rng.random((300, 2))
+    y = np.sin(3 * x[:, 0]) + (x[:, 1] > 0.6) + 0.1 * rng.standard_normal(300)
+    tree = DecisionTreeRegressor(max_leaf_nodes=6, random_state=0).fit(x, y)
+    return TreePartition(x, y, tree)
+
+
+# --- pictures of the simulator (Figs 5.1, 5.2, 5.4) ------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RoadSnapshot:
+    road: np.ndarray  # Fig 5.1
+    safety: np.ndarray  # Fig 5.2a
+    perception: np.ndarray  # Fig 5.2b
+    relative: np.ndarray  # Fig 5.4
+    ego_mph: float
+    window: tuple[int, int, int]
+
+
+def road_snapshot(profile: str | None = None, decisions: int = 25) -> RoadSnapshot:
+    """One road after ``decisions`` decisions of the gap-seeking policy, drawn four ways."""
+    from thesis_lib.envs.deeptraffic_render import render_relative_grid, render_road
+
+    del profile
+    env = protocol().env
+    batch = dt.TrafficBatch(env, dt.run_keys(BASE_SEED, 1))
+    policy, obs = dt.gap_seeking_policy(env), batch.observe()
+    for _ in range(decisions):
+        obs, _ = batch.decide(policy(obs))
+    return RoadSnapshot(render_road(batch, 0), render_road(batch, 0, overlay="safety"),
+                        render_road(batch, 0, overlay="perception"), render_relative_grid(batch, 0),
+                        float(batch.ego_mph[0]), (env.lanes_side, env.patches_ahead, env.patches_behind))
+
+
+@register_figure("highway/fig-5.1", title="The DeepTraffic road, re-implemented", notebook=NOTEBOOK_SIMULATOR,
+                 plot=plotting.plot_road)
+def fig_5_1(profile: str | None = None) -> RoadSnapshot:
+    return road_snapshot(profile)
+
+
+@register_figure("highway/fig-5.2", title="The safety system and the perception grid", notebook=NOTEBOOK_SIMULATOR,
+                 plot=plotting.plot_safety_and_perception)
+def fig_5_2(profile: str | None = None) -> RoadSnapshot:
+    return road_snapshot(profile)
+
+
+@register_figure("highway/fig-5.4", title="The relative grid of the FQI input (reconstructed)",
+                 notebook=NOTEBOOK_FQI, plot=plotting.plot_relative_grid)
+def fig_5_4(profile: str | None = None) -> RoadSnapshot:
+    return road_snapshot(profile)
+
+
+# --- the ledger --------------------------------------------------------------------------------------------
+
+
+def _mph(runs: np.ndarray) -> str:
+    return f"{np.mean(runs):.1f} ± {np.std(runs, ddof=1):.1f} mph (median {np.median(runs):.1f})"
+
+
+@dataclass(frozen=True)
+class RewardIdentity:
+    """C16: the game's reward against mph on one batch, and FQI trained on each."""
+
+    max_gap: float  # max |r_game - (0.075 mph - 3)|
+    agreement: dict[str, float]  # per tree family: share of (batch state) greedy actions that agree
+    mph: dict[str, tuple[float, float]]  # extra-trees: mean speed of the policies learned from each reward
+
+
+def reward_identity_run(config: ProtocolConfig, seed: int) -> RewardIdentity:
+    mph_batch = collect_batch(dt.fixed_policy("random", seed=seed), config.env, config.batch_transitions, seed)
+    game_env = replace(config.env, reward="deeptraffic")
+    game_batch = collect_batch(dt.fixed_policy("random", seed=seed), game_env, config.batch_transitions, seed)
+    gap = float(np.abs(game_batch.rewards - (0.075 * mph_batch.rewards - 3.0)).max())
+    agreement, speeds = {}, {}
+    for family in ("kd-tree", "extra-trees"):
+        policies = []
+        for batch in (mph_batch, game_batch):
+            shared = make_regressor(family, n_estimators=config.n_trees, min_samples_split=config.min_samples_split,
+                                    random_state=seed, n_jobs=1)
+            result = fitted_q_iteration(
+                batch, lambda n: shared if CONVERGENT[family] else make_regressor(
+                    family, n_estimators=config.n_trees, min_samples_split=config.min_samples_split,
+                    random_state=seed + n, n_jobs=1),
+                n_actions=len(dt.ACTIONS), gamma=config.gamma, n_iterations=config.fqi_iterations)
+            policies.append(GreedyQ(result.q_function))
+        agreement[family] = float(np.mean(policies[0](mph_batch.states) == policies[1](mph_batch.states)))
+        if family == "extra-trees":
+            speeds[family] = tuple(dt.evaluate(policy, config.env, runs=config.eval_runs).mean for policy in policies)
+    return RewardIdentity(gap, agreement, speeds)
+
+
+def reward_identity(profile: str | None = None) -> RewardIdentity:
+    b = budget("highway", profile)
+    config = protocol(profile, batch_transitions=b["tree_transitions"], fqi_iterations=b["tree_iterations"],
+                      eval_runs=b["tree_eval_runs"], n_jobs=1)
+    return run_jobs(reward_identity_run, [(config, BASE_SEED + 3)], desc="reward identity")[0]
+
+
+@register_claims("highway", notebook=NOTEBOOK_CLAIMS)
+def claims(profile: str | None = None) -> list[ClaimRecord]:
+    """Claims C1-C16 of thesis 002 (spec sec. 7), measured under ``profile``."""
+    from scipy import stats as scipy_stats
+
+    from thesis_lib.experiments import background
+
+    profile = current_profile(profile)
+    base = baselines(profile)
+    fqi = fqi_experiment(profile)
+    dqn = dqn_experiment(profile)
+    eff = data_efficiency(profile)
+    trees = tree_families(profile)
+    fvi = fvi_check(profile)
+    noop, random_ = base["noop"], base["random"]
+    r_best = fqi.random.best_runs_mph
+    e_best, e_final, r_final = fqi.egreedy.best_runs_mph, fqi.egreedy.final_runs_mph, fqi.random.final_runs_mph
+    dqn_at = dict(zip(eff.dqn.steps.tolist(), eff.dqn.mean.tolist()))
+    paired = [(int(n), float(f), dqn_at[min(dqn_at, key=lambda s: abs(s - n))])
+              for n, f in zip(eff.fqi_transitions, eff.fqi_mean)]
+    ks = scipy_stats.ks_2samp(fqi.rewards_egreedy, fqi.rewards_random)
+    identity = reward_identity(profile)
+    background_records = {r.id.split("/")[-1]: r for r in background.claims(profile)}
+    convergent = [f for f in TREE_FAMILIES if CONVERGENT[f]]
+    geometric = {f: bool(np.all(trees[f].sup_diff[1:] <= fqi.config.gamma * trees[f].sup_diff[:-1] + 1e-9))
+                 for f in TREE_FAMILIES}
+    records = [
+        judge(id="C1", statement="FQI with extra-trees learns a good policy from a fixed batch of random "
+              "samples: its greedy policy beats do-nothing by 5 mph or more (criterion REC)",
+              source="thesis 002 abstract, ch. 1", thesis_value=None,
+              measured=(float(r_best.mean()), float(noop.mean()), float(random_.mean())),
+              predicate=lambda m: m[0] - m[1] >= 5.0,
+              fmt=lambda m: f"FQI (batch R, best iterate) {m[0]:.1f} mph; do-nothing {m[1]:.1f}; random {m[2]:.1f}"),
+        judge(id="C2", statement="Batch RL needs less experience than online RL: at equal numbers of transitions "
+              "FQI drives at least as fast as DQN", source="thesis 002 ch. 1",
+              measured=paired, predicate=lambda m: fraction_verdict(float(np.mean([f >= d for _, f, d in m]))),
+              fmt=lambda m: "; ".join(f"{n:,} transitions: FQI {f:.1f} vs DQN {d:.1f} mph" for n, f, d in m)),
+        judge(id="C3", statement="Early online learning is nearly random: DQN's first evaluations are at about "
+              "the random policy's level or below", source="thesis 002 ch. 1",
+              measured=(float(dqn.mean[0]), float(random_.mean())), predicate=lambda m: m[0] <= m[1] + 2.0,
+              fmt=lambda m: f"DQN at 0 transitions {m[0]:.1f} mph; random policy {m[1]:.1f} mph"),
+        judge(id="C4", statement="FQI on batch E (epsilon-greedy around the recovered policy) reaches a higher "
+              "mean speed than FQI on batch R (inferred from Fig 5.5)", source="thesis 002 Fig 5.5",
+              measured=(float(e_best.mean()), float(r_best.mean()), float(e_final.mean()), float(r_final.mean())),
+              predicate=lambda m: Verdict.CONFIRMED if m[0] > m[1] and m[2] > m[3]
+              else (Verdict.PARTLY if m[0] > m[1] or m[2] > m[3] else Verdict.REFUTED),
+              fmt=lambda m: f"best iterate: E {m[0]:.1f} vs R {m[1]:.1f} mph; last: E {m[2]:.1f} vs R {m[3]:.1f}"),
+        judge(id="C5", statement="Batch E's reward distribution lies to the right of batch R's (KS p < 0.01, "
+              "higher mean)", source="thesis 002 Fig 5.6",
+              measured=(float(fqi.rewards_egreedy.mean()), float(fqi.rewards_random.mean()), float(ks.pvalue)),
+              predicate=lambda m: m[0] > m[1] and m[2] < 0.01,
+              fmt=lambda m: f"mean reward E {m[0]:.1f} vs R {m[1]:.1f} mph; KS p = {m[2]:.1e}"),
+        judge(id="C6", statement="Every FQI iterate with extra-trees stays within the bound of eq. 3.5, "
+              "B_r/(1-gamma), and its sharper (1-gamma^n) form", source="thesis 002 eq. 3.5",
+              measured=(bool(fqi.random.within_bounds.all() and fqi.egreedy.within_bounds.all()),
+                        float(max(fqi.random.q_max.max(), fqi.egreedy.q_max.max())), fqi.random.abs_bound),
+              predicate=lambda m: m[0],
+              fmt=lambda m: f"all iterates within: {m[0]}; largest Q {m[1]:.1f} against B_r/(1-gamma) = {m[2]:.1f}"),
+        judge(id="C7", statement="With a fixed kernel (kd-tree, frozen totally randomized trees) the FQI iterates "
+              "converge geometrically (rate gamma); extra-trees are not guaranteed to, yet reach a policy at "
+              "least as good as totally randomized trees", source="thesis 002 sec. 3.3; Ernst et al. 2005",
+              measured=(geometric, float(trees["extra-trees"].runs_mph.mean()),
+                        float(trees["totally-randomized"].runs_mph.mean())),
+              predicate=lambda m: Verdict.CONFIRMED if all(m[0][f] for f in convergent) and m[1] >= m[2]
+              else (Verdict.PARTLY if all(m[0][f] for f in convergent) else Verdict.REFUTED),
+              fmt=lambda m: "geometric: " + ", ".join(f"{f} {'yes' if ok else 'no'}" for f, ok in m[0].items())
+              + f"; extra-trees {m[1]:.1f} vs totally randomized {m[2]:.1f} mph"),
+        judge(id="C8", statement="FVI with a max-norm nonexpansion (an averager) converges at rate gamma; "
+              "least squares diverges on the two-state counterexample", source="thesis 002 Theorem 3; Gordon 1995",
+              measured=(float(np.max(fvi.averager_gaps[1:] / np.maximum(fvi.averager_gaps[:-1], 1e-300))),
+                        float(fvi.counterexample_ls[-1]), float(fvi.counterexample_avg[-1])),
+              predicate=lambda m: m[0] <= fvi.gamma + 1e-9 and m[1] > 100.0 and m[2] < 1e-3,
+              fmt=lambda m: f"averager: worst gap ratio {m[0]:.3f} (gamma {fvi.gamma}); two-state example after "
+              f"{len(fvi.counterexample_ls) - 1} sweeps from w = 1: least squares |w| = {m[1]:.2e}, "
+              f"averager |V| = {m[2]:.2e}"),
+        *[replace(background_records[c], id=c) for c in ("C9", "C10", "C11")],
+        judge(id="C12", statement="Tree and ensemble kernels (eq. 3.3-3.4) sum to 1 at every query point",
+              source="thesis 002 eq. 3.3-3.4", measured=max(t.kernel_row_sum_error for t in trees.values()),
+              predicate=lambda m: m <= 1e-9, fmt=lambda m: f"max |row sum - 1| = {m:.1e} over the five families"),
+        judge(id="C13", statement="Headline: FQI with extra-trees on batch E reaches X mph, DQN Y mph (500-run "
+              "mean); the thesis's X and Y are missing from the source", source="thesis 002 sec. 5.2",
+              thesis_value="n/a (missing from source)",
+              measured=(float(e_best.mean()), float(dqn.final_runs_mph.mean())),
+              predicate=lambda m: Verdict.NOT_TESTABLE,
+              fmt=lambda m: f"ours: FQI (E) {m[0]:.1f} mph, DT-DQN {m[1]:.1f} mph"),
+        judge(id="C14", statement="The simulator reproduces the game: do-nothing median about 51.6 mph, "
+              "always-decelerate about 44.5 (both within 1.5), accelerate = do-nothing",
+              source="DeepTraffic (EXT), spec sec. 3.2", thesis_value="51.57 / 44.46 mph (EXT)",
+              measured=(float(np.median(noop)), float(np.median(base["decelerate"])),
+                        bool(np.array_equal(noop, base["accelerate"]))),
+              predicate=lambda m: abs(m[0] - 51.57) <= 1.5 and abs(m[1] - 44.46) <= 1.5 and m[2],
+              fmt=lambda m: f"medians {m[0]:.2f} / {m[1]:.2f} mph; accelerate identical: {m[2]}"),
+        judge(id="C15", statement="A trained small DQN reaches about 66-67 mph, and nothing exceeds about 76.5 mph",
+              source="DeepTraffic README (EXT)", thesis_value="≈ 66.8 mph; ceiling ≈ 76.5 (EXT)",
+              measured=(float(dqn.final_runs_mph.mean()),
+                        float(max(dqn.final_runs_mph.mean(), e_best.mean(), base["gap-seeking"].mean()))),
+              predicate=lambda m: Verdict.CONFIRMED if 63.0 <= m[0] <= 70.0 and m[1] <= 76.5
+              else (Verdict.PARTLY if m[1] <= 76.5 else Verdict.REFUTED),
+              fmt=lambda m: f"DT-DQN {m[0]:.1f} mph; fastest policy here {m[1]:.1f} mph"),
+        judge(id="C16", statement="The game's reward is 0.075 mph - 3, and FQI's greedy policies trained on it "
+              "and on mph coincide (same seeds)", source="DeepTraffic (EXT), spec sec. 3.2",
+              measured=identity,
+              predicate=lambda m: Verdict.REFUTED if m.max_gap > 1e-9 else (
+                  Verdict.CONFIRMED if min(m.agreement.values()) == 1.0
+                  else Verdict.PARTLY if m.agreement["kd-tree"] == 1.0 else Verdict.REFUTED),
+              fmt=lambda m: f"max reward gap {m.max_gap:.1e}; greedy actions agree on "
+              + ", ".join(f"{100 * v:.1f}% ({k})" for k, v in m.agreement.items())
+              + " of batch states; extra-trees policies {:.1f} vs {:.1f} mph".format(*m.mph["extra-trees"])),
+    ]
+    return records

@@ -1,0 +1,263 @@
+"""The figures of Part III (thesis 002), each drawn from the plain data its experiment returns.
+
+The style is the book's (:mod:`thesis_lib.plotting`); one function per figure.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from thesis_lib.plotting import use_style
+
+BASELINE_LABELS = {"noop": "do-nothing", "accelerate": "accelerate", "decelerate": "decelerate",
+                   "random": "random", "gap-seeking": "gap-seeking heuristic"}
+EXT_REFERENCE = {"noop": 51.57, "decelerate": 44.46}  # the game's numbers (spec sec. 3.2)
+
+
+def plot_dt_baselines(runs: dict[str, np.ndarray]) -> plt.Figure:
+    """Per-run mean speeds of the fixed policies, with the game's reference medians."""
+    use_style()
+    fig, ax = plt.subplots(figsize=(7.0, 3.6))
+    names = list(runs)
+    ax.boxplot([runs[n] for n in names], vert=False, showfliers=False)
+    ax.set_yticks(range(1, len(names) + 1), [BASELINE_LABELS.get(n, n) for n in names])
+    for i, name in enumerate(names, start=1):
+        if name in EXT_REFERENCE:
+            ax.plot(EXT_REFERENCE[name], i, marker="D", color="#D55E00", linestyle="none",
+                    label="the game's median (EXT)" if name == "noop" else None)
+    ax.set_xlabel(f"mean speed of a run (mph), {len(runs[names[0]])} runs of 2000 frames")
+    ax.legend(loc="lower right")
+    return fig
+
+
+def plot_fqi_iterations(data: Any) -> plt.Figure:
+    """Fig 5.5 (a, b): FQI's mean speed over iterations, band of one standard deviation over runs."""
+    use_style()
+    exp = data.experiment
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.0), sharey=True)
+    for ax, curve, title in ((axes[0], exp.random, "(a) batch R: pure-random policy"),
+                             (axes[1], exp.egreedy, "(b) batch E: ε-greedy around the recovered policy")):
+        it = curve.iterations
+        ax.plot(it, curve.mean, label="FQI, mean over runs", color="#0072B2")
+        ax.fill_between(it, curve.mean - curve.sd, curve.mean + curve.sd, color="#0072B2", alpha=0.18,
+                        linewidth=0, label="± 1 standard deviation over runs")
+        ax.plot(it, curve.median, linestyle="--", color="#0072B2", linewidth=1.2, label="median (the game's score)")
+        for name, colour in (("noop", "#000000"), ("random", "#CC79A7")):
+            ax.axhline(float(np.mean(data.baselines[name])), color=colour, linestyle=":", linewidth=1.2,
+                       label=BASELINE_LABELS[name])
+        ax.axhline(data.dqn_mean, color="#D55E00", linestyle="-.", linewidth=1.2, label="DT-DQN (final)")
+        ax.set_title(title)
+        ax.set_xlabel("FQI iteration")
+    axes[0].set_ylabel(f"mean speed (mph), {len(exp.random.final_runs_mph)} runs")
+    axes[1].legend(loc="lower right", fontsize=8)
+    return fig
+
+
+def plot_batch_rewards(exp: Any) -> plt.Figure:
+    """Fig 5.6 (a, b): the distribution of the rewards (mph) in batch R and batch E, same bins."""
+    use_style()
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.6), sharex=True, sharey=True)
+    bins = np.linspace(0.0, 80.0, 41)
+    for ax, rewards, title, colour in ((axes[0], exp.rewards_random, "(a) batch R", "#0072B2"),
+                                       (axes[1], exp.rewards_egreedy, "(b) batch E", "#009E73")):
+        ax.hist(rewards, bins=bins, color=colour, alpha=0.85)
+        ax.axvline(rewards.mean(), color="black", linestyle="--", linewidth=1.2,
+                   label=f"mean {rewards.mean():.1f}, median {np.median(rewards):.1f}")
+        ax.set_title(f"{title}: {len(rewards):,} transitions")
+        ax.set_xlabel("reward: mean speed over the decision (mph)")
+        ax.legend(loc="upper left")
+    axes[0].set_ylabel("transitions")
+    return fig
+
+
+def plot_fqi_bound(exp: Any) -> plt.Figure:
+    """The iterates' range against eq. 3.5's bounds, and the successive gaps ||Q_n - Q_{n-1}||."""
+    use_style()
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.8))
+    for curve, label, colour in ((exp.random, "batch R", "#0072B2"), (exp.egreedy, "batch E", "#009E73")):
+        it = curve.iterations
+        axes[0].fill_between(it, curve.q_min, curve.q_max, color=colour, alpha=0.25, label=f"range of Q_n, {label}")
+        axes[0].plot(it, curve.upper_bound, color=colour, linestyle="--", linewidth=1.2,
+                     label=f"max r (1-γ^n)/(1-γ), {label}")
+        axes[1].semilogy(it[1:], curve.sup_diff[1:], color=colour, marker="o", markersize=3, label=label)
+    axes[0].axhline(exp.random.abs_bound, color="black", linestyle=":", label="B_r / (1-γ)")
+    axes[0].set_xlabel("FQI iteration n")
+    axes[0].set_ylabel("Q (mph-discounted)")
+    axes[0].set_title("eq. 3.5: every iterate within its bound")
+    axes[0].legend(fontsize=8, loc="lower right")
+    gamma = exp.config.gamma
+    it = exp.random.iterations[1:]
+    axes[1].semilogy(it, exp.random.sup_diff[1] * gamma ** (it - it[0]), color="grey", linestyle=":",
+                     label="rate γ, for comparison")
+    axes[1].set_xlabel("FQI iteration n")
+    axes[1].set_ylabel("||Q_n - Q_{n-1}||∞ on the batch")
+    axes[1].set_title("extra-trees re-split every iteration")
+    axes[1].legend(fontsize=8)
+    return fig
+
+
+def plot_dqn_curve(run: Any) -> plt.Figure:
+    """DT-DQN's mean speed against transitions, with a band of one standard deviation over runs."""
+    use_style()
+    fig, ax = plt.subplots(figsize=(7.0, 3.8))
+    ax.plot(run.steps, run.mean, marker="o", markersize=3, label=f"DT-DQN, mean over {run.config.eval_runs} runs")
+    ax.fill_between(run.steps, run.mean - run.sd, run.mean + run.sd, alpha=0.18, linewidth=0,
+                    label="± 1 standard deviation over runs")
+    final = run.final_runs_mph
+    ax.errorbar([run.steps[-1]], [final.mean()], yerr=[final.std(ddof=1)], fmt="s", color="#D55E00",
+                label=f"final policy, {len(final)} runs")
+    ax.set_xlabel("transitions (decisions) of experience")
+    ax.set_ylabel("mean speed (mph)")
+    ax.legend(loc="lower right")
+    return fig
+
+
+def plot_network(layers: list[dict]) -> plt.Figure:
+    """Fig 5.3: the fully connected network, one column of units per layer, drawn from its layer table."""
+    use_style()
+    widths = [layers[0]["in_features"]] + [layer["out_features"] for layer in layers]
+    names = ["input"] + [layer["name"] for layer in layers]
+    acts = [""] + [layer["activation"] for layer in layers]
+    fig, ax = plt.subplots(figsize=(8.0, 4.2))
+    shown = 9
+    columns = []
+    for col, width in enumerate(widths):
+        n = min(width, shown)
+        ys = np.linspace(-1, 1, n) if n > 1 else np.zeros(1)
+        columns.append(ys)
+        ax.scatter(np.full(n, col), ys, s=60, color="#0072B2", zorder=3)
+        if width > shown:
+            ax.text(col, 0, "⋮", ha="center", va="center", fontsize=16, zorder=4,
+                    bbox=dict(facecolor="white", edgecolor="none", pad=0.5))
+        label = f"{names[col]}\n{width} units" + (f"\n{acts[col]}" if acts[col] else "")
+        ax.text(col, -1.35, label, ha="center", va="top", fontsize=9)
+    for col in range(len(columns) - 1):
+        for y0 in columns[col]:
+            for y1 in columns[col + 1]:
+                ax.plot([col, col + 1], [y0, y1], color="grey", linewidth=0.3, alpha=0.5, zorder=1)
+    total = sum(layer["n_params"] for layer in layers)
+    ax.set_title(f"Q-network: {' → '.join(map(str, widths))}, {total:,} parameters")
+    ax.set_xlim(-0.5, len(widths) - 0.5)
+    ax.set_ylim(-2.0, 1.3)
+    ax.axis("off")
+    return fig
+
+
+def plot_data_efficiency(data: Any) -> plt.Figure:
+    """FQI (batch size) and DQN (transitions so far) against experience, with SB3 and the baselines."""
+    use_style()
+    fig, ax = plt.subplots(figsize=(7.0, 4.0))
+    ax.errorbar(data.fqi_transitions, data.fqi_mean, yerr=data.fqi_sd, marker="o", capsize=3,
+                label="FQI, extra-trees (batch of random transitions)")
+    ax.plot(data.dqn.steps[1:], data.dqn.mean[1:], marker="s", markersize=4, label="DT-DQN (transitions so far)")
+    ax.plot([data.dqn.steps[-1]], [data.sb3_mean], marker="*", markersize=12, linestyle="none",
+            label="stable-baselines3 DQN, same budget")
+    for name, colour in (("noop", "#000000"), ("random", "#CC79A7")):
+        ax.axhline(data.baselines[name], color=colour, linestyle=":", linewidth=1.2, label=BASELINE_LABELS[name])
+    ax.set_xscale("log")
+    ax.set_xlabel("transitions of experience")
+    ax.set_ylabel("mean speed (mph)")
+    ax.legend(fontsize=8, loc="lower right")
+    return fig
+
+
+def plot_tree_families(runs: dict[str, Any]) -> plt.Figure:
+    """FQI with each tree family: the successive gaps (left) and the final policy's speed (right)."""
+    use_style()
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.8))
+    for name, run in runs.items():
+        it = np.arange(2, len(run.sup_diff) + 1)
+        axes[0].semilogy(it, np.maximum(run.sup_diff[1:], 1e-16), marker="o", markersize=3, label=name)
+    axes[0].set_xlabel("FQI iteration n")
+    axes[0].set_ylabel("||Q_n - Q_{n-1}||∞ on the batch")
+    axes[0].legend(fontsize=8)
+    names = list(runs)
+    means = [runs[n].runs_mph.mean() for n in names]
+    sds = [runs[n].runs_mph.std(ddof=1) for n in names]
+    axes[1].barh(names, means, xerr=sds, color="#56B4E9", capsize=3)
+    axes[1].set_xlabel(f"mean speed of the last iterate (mph), {len(runs[names[0]].runs_mph)} runs")
+    axes[1].set_xlim(left=min(means) - 2 * max(sds) - 5)
+    return fig
+
+
+def plot_fvi_check(check: Any) -> plt.Figure:
+    """Theorem 3: an averager's FVI gaps fall at rate γ; least squares diverges on the two-state example."""
+    use_style()
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.6))
+    t = np.arange(1, len(check.averager_gaps) + 1)
+    axes[0].semilogy(t, check.averager_gaps, label="3-NN averager on a random MDP")
+    axes[0].semilogy(t, check.averager_gaps[0] * check.gamma ** (t - 1), linestyle=":", color="grey", label="γ^t")
+    axes[0].set_xlabel("sweep t")
+    axes[0].set_ylabel("||V_{t+1} - V_t||∞")
+    axes[0].legend()
+    s = np.arange(len(check.counterexample_ls))
+    axes[1].semilogy(s, check.counterexample_ls, label="least-squares linear fit")
+    axes[1].semilogy(s, np.maximum(check.counterexample_avg, 1e-16), label="averager")
+    axes[1].set_xlabel("sweep t")
+    axes[1].set_ylabel("size of V_t (V* = 0)")
+    axes[1].set_title(f"two-state example, γ = {check.gamma}")
+    axes[1].legend()
+    return fig
+
+
+def plot_tree_partition(data: Any) -> plt.Figure:
+    """Fig 3.1: (a) the partition of the input space by a regression tree; (b) the tree itself."""
+    from sklearn.tree import plot_tree
+
+    use_style()
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.4), gridspec_kw={"width_ratios": [1, 1.5]})
+    grid = np.linspace(0, 1, 200)
+    xx, yy = np.meshgrid(grid, grid)
+    z = data.tree.predict(np.column_stack([xx.ravel(), yy.ravel()])).reshape(xx.shape)
+    axes[0].contourf(xx, yy, z, levels=20, cmap="viridis", alpha=0.85)
+    axes[0].scatter(data.inputs[:, 0], data.inputs[:, 1], c=data.targets, s=6, cmap="viridis", edgecolors="k",
+                    linewidths=0.2)
+    axes[0].set_xlabel("x₁")
+    axes[0].set_ylabel("x₂")
+    axes[0].set_title("(a) the regions of the leaves")
+    axes[0].grid(False)
+    plot_tree(data.tree, ax=axes[1], feature_names=["x₁", "x₂"], impurity=False, filled=True, fontsize=7,
+              precision=2)
+    axes[1].set_title("(b) the tree")
+    return fig
+
+
+def plot_road(snapshot: Any) -> plt.Figure:
+    """Fig 5.1: the road, forward up, cars coloured by speed, the ego in red."""
+    use_style()
+    fig, ax = plt.subplots(figsize=(2.6, 7.0))
+    ax.imshow(snapshot.road)
+    ax.set_title(f"ego (red) at {snapshot.ego_mph:.0f} mph", fontsize=9)
+    ax.axis("off")
+    return fig
+
+
+def plot_safety_and_perception(snapshot: Any) -> plt.Figure:
+    """Fig 5.2: (a) the cells the safety system checks (red: blocking); (b) the perception grid."""
+    use_style()
+    fig, axes = plt.subplots(1, 2, figsize=(5.2, 7.0))
+    crop = slice(300, 1300)  # around the ego (the images are drawn at scale 2)
+    for ax, image, title in ((axes[0], snapshot.safety, "(a) safety system"),
+                             (axes[1], snapshot.perception, "(b) perception grid")):
+        ax.imshow(image[crop])
+        ax.set_title(title, fontsize=9)
+        ax.axis("off")
+    lanes, ahead, behind = snapshot.window
+    axes[1].set_xlabel(f"lanes_side {lanes}, ahead {ahead}, behind {behind}")
+    return fig
+
+
+def plot_relative_grid(snapshot: Any) -> plt.Figure:
+    """Fig 5.4 (reconstructed): the relative grid beside the road it encodes."""
+    use_style()
+    fig, axes = plt.subplots(1, 2, figsize=(5.2, 6.0), gridspec_kw={"width_ratios": [1, 1]})
+    axes[0].imshow(snapshot.perception[600:1300])
+    axes[0].set_title("road and window", fontsize=9)
+    axes[1].imshow(snapshot.relative)
+    axes[1].set_title("relative grid:\ncar speed − ego speed", fontsize=9)
+    for ax in axes:
+        ax.axis("off")
+    return fig
