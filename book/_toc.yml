@@ -15,6 +15,14 @@ parts:
   - caption: "Part III: Batch RL for highway driving (thesis 002)"
     chapters:
       - file: book/chapters/highway/index
+      - file: book/chapters/highway/batch_rl
+      - file: notebooks/highway/fqi_trees
+      - file: book/chapters/highway/driving
+      - file: book/chapters/highway/deeptraffic
+      - file: notebooks/highway/deeptraffic
+      - file: notebooks/highway/dqn
+      - file: notebooks/highway/fqi_experiments
+      - file: notebooks/highway/conclusions
   - caption: Back matter
     chapters:
       - file: book/bibliography

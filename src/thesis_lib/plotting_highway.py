@@ -9,6 +9,7 @@ from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import MaxNLocator
 
 from thesis_lib.plotting import use_style
 
@@ -37,7 +38,7 @@ def plot_fqi_iterations(data: Any) -> plt.Figure:
     """Fig 5.5 (a, b): FQI's mean speed over iterations, band of one standard deviation over runs."""
     use_style()
     exp = data.experiment
-    fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.0), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.6), sharey=True, layout="constrained")
     for ax, curve, title in ((axes[0], exp.random, "(a) batch R: pure-random policy"),
                              (axes[1], exp.egreedy, "(b) batch E: ε-greedy around the recovered policy")):
         it = curve.iterations
@@ -51,8 +52,9 @@ def plot_fqi_iterations(data: Any) -> plt.Figure:
         ax.axhline(data.dqn_mean, color="#D55E00", linestyle="-.", linewidth=1.2, label="DT-DQN (final)")
         ax.set_title(title)
         ax.set_xlabel("FQI iteration")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     axes[0].set_ylabel(f"mean speed (mph), {len(exp.random.final_runs_mph)} runs")
-    axes[1].legend(loc="lower right", fontsize=8)
+    fig.legend(*axes[1].get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=8)
     return fig
 
 

@@ -432,7 +432,9 @@ def make_regressor(name: str, *, n_estimators: int, min_samples_split: int, rand
         fixed kernel only if the same instance (or the same seed) serves every iteration: see
         :data:`CONVERGENT`.
     n_jobs : int or None
-        Parallel jobs of the ensembles (unused by ``"cart"`` and ``"kd-tree"``).
+        Parallel jobs of the ensembles (unused by ``"cart"`` and ``"kd-tree"``). With more than one,
+        scikit-learn's forests add up their trees' predictions in whatever order the threads finish, so
+        predictions can differ in the last bits from run to run; use 1 where runs must repeat exactly.
 
     Returns
     -------

@@ -74,7 +74,7 @@ class ProtocolConfig:
     n_trees: int = 50
     min_samples_split: int = 2
     eval_runs: int = 500
-    n_jobs: int = 2
+    n_jobs: int = 2  # processes sharing each evaluation (the scores do not depend on it)
 
     def __post_init__(self) -> None:
         if self.batch_transitions % DECISIONS_PER_EPISODE:
@@ -210,8 +210,10 @@ def _fqi_curve(batch: Transitions, config: ProtocolConfig, seed: int, desc: str)
         return float(runs_mph.mean())
 
     def regressor(n: int):
+        # one thread: a forest's threaded predict sums its trees in a varying order, and the rounding
+        # differences flip near-ties of the max in the targets, so runs would not repeat exactly
         return make_regressor(config.regressor, n_estimators=config.n_trees, min_samples_split=config.min_samples_split,
-                              random_state=seed + n, n_jobs=config.n_jobs)
+                              random_state=seed + n, n_jobs=1)
 
     result = fitted_q_iteration(batch, regressor, n_actions=len(dt.ACTIONS), gamma=config.gamma,
                                 n_iterations=config.fqi_iterations, callback=evaluate, progress_desc=desc)

@@ -1,0 +1,87 @@
+"""The Part III experiment pipeline on tiny budgets: batches, determinism, the vector envs, SB3."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from thesis_lib.envs import deeptraffic as dt
+from thesis_lib.experiments import highway
+
+TINY = highway.ProtocolConfig(batch_transitions=132, fqi_iterations=2, n_trees=3, min_samples_split=5,
+                              eval_runs=4, n_jobs=1)
+
+
+def test_collected_batch_is_whole_runs_of_non_terminal_transitions() -> None:
+    batch = highway.collect_batch(dt.fixed_policy("random", seed=0), TINY.env, 132, seed=1)
+    assert len(batch) == 132 and not batch.terminal.any()
+    assert batch.states.shape == (132, TINY.env.obs_dim)
+    assert ((batch.rewards >= 0) & (batch.rewards <= 80)).all()
+    # run-major order: the next state of a decision is the state of the run's next decision
+    np.testing.assert_array_equal(batch.next_states[:65], batch.states[1:66])
+
+
+def test_epsilon_greedy_explores_at_the_stated_rate() -> None:
+    obs = np.zeros((4000, 3))
+    greedy = highway.EpsilonGreedy(dt.fixed_policy("left"), 0.0, seed=0)
+    assert (greedy(obs) == dt.LEFT).all()
+    mixed = highway.EpsilonGreedy(dt.fixed_policy("left"), 0.5, seed=0)(obs)
+    # a random action is "left" one time in five: P(left) = 0.5 + 0.5 / 5
+    assert abs((mixed == dt.LEFT).mean() - 0.6) < 0.03
+
+
+def test_fqi_experiment_repeats_exactly_and_respects_eq_3_5() -> None:
+    first = highway.fqi_experiment_run(TINY, 3)
+    second = highway.fqi_experiment_run(TINY, 3)
+    for a, b in ((first.random, second.random), (first.egreedy, second.egreedy)):
+        np.testing.assert_array_equal(a.mean, b.mean)
+        np.testing.assert_array_equal(a.sup_diff, b.sup_diff)
+        assert a.within_bounds.all()
+        assert 1 <= a.best_iteration <= TINY.fqi_iterations
+    np.testing.assert_array_equal(first.rewards_egreedy, second.rewards_egreedy)
+    assert first.animation_gif[:6] == b"GIF89a"
+
+
+def test_protocol_rejects_partial_runs_and_bad_epsilon() -> None:
+    with pytest.raises(ValueError, match="batch_transitions"):
+        replace(TINY, batch_transitions=100)
+    with pytest.raises(ValueError, match="epsilon"):
+        replace(TINY, epsilon=1.5)
+
+
+def test_vector_env_is_the_batch_and_resets_itself() -> None:
+    envs = dt.DeepTrafficVectorEnv(3, frames_per_run=95)  # 3 decisions of 30 frames, then the end
+    obs, _ = envs.reset(seed=4)
+    keys = np.random.default_rng(4).integers(0, 2**63, size=3, dtype=np.uint64)
+    batch = dt.TrafficBatch(envs.config, keys)
+    np.testing.assert_array_equal(obs, batch.observe())
+    for step in range(3):
+        obs, reward, terminated, truncated, info = envs.step(np.array([0, 3, 4]))
+        obs_b, reward_b = batch.decide(np.array([0, 3, 4]))
+        np.testing.assert_array_equal(reward, reward_b)
+        assert not terminated.any()
+        if step < 2:
+            np.testing.assert_array_equal(obs, obs_b)
+    assert truncated.all()
+    np.testing.assert_array_equal(info["final_obs"], obs_b)
+    assert not np.array_equal(obs, obs_b)  # new roads
+
+
+def test_dqn_trains_on_parallel_roads() -> None:
+    from thesis_lib.algorithms import dqn
+
+    config = replace(dqn.DT_DQN, total_steps=400, burnin=100, start_learn_threshold=100, experience_size=400)
+    envs = dt.DeepTrafficVectorEnv(4, reward="deeptraffic")
+    result = dqn.train_dqn(envs, config, seed=0)
+    assert len(result.losses) == 400 - 100 + 1  # one update per transition from the 100th on
+    again = dqn.train_dqn(dt.DeepTrafficVectorEnv(4, reward="deeptraffic"), config, seed=0)
+    np.testing.assert_array_equal(result.losses, again.losses)
+    with pytest.raises(ValueError, match="multiple"):
+        dqn.train_dqn(envs, replace(config, total_steps=402), seed=0)
+
+
+def test_stable_baselines3_trains_on_the_roads() -> None:
+    scores = highway.sb3_run(highway.SB3Config(total_steps=1_200, eval_runs=3), seed=0)
+    assert scores.shape == (3,) and ((scores > 0) & (scores <= 80)).all()
