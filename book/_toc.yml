@@ -22,6 +22,7 @@ parts:
       - file: notebooks/highway/deeptraffic
       - file: notebooks/highway/dqn
       - file: notebooks/highway/fqi_experiments
+      - file: notebooks/highway/highway_env
       - file: notebooks/highway/conclusions
   - caption: Back matter
     chapters:

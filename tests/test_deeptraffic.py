@@ -205,6 +205,8 @@ def test_evaluation_is_deterministic_and_batch_size_free() -> None:
     noop_whole = dt.evaluate(dt.fixed_policy("noop"), config, runs=6, seed=9)
     np.testing.assert_array_equal(a.runs_mph, b.runs_mph)
     np.testing.assert_array_equal(noop_split.runs_mph, noop_whole.runs_mph)
+    in_two_processes = dt.evaluate(dt.fixed_policy("noop"), config, runs=6, seed=9, n_jobs=2)
+    np.testing.assert_array_equal(in_two_processes.runs_mph, noop_whole.runs_mph)
     summary = a.summary()
     assert summary["runs"] == 6 and summary["median"] == pytest.approx(np.median(a.runs_mph))
 

@@ -11,7 +11,7 @@ from thesis_lib.envs import deeptraffic as dt
 from thesis_lib.experiments import highway
 
 TINY = highway.ProtocolConfig(batch_transitions=132, fqi_iterations=2, n_trees=3, min_samples_split=5,
-                              eval_runs=4, n_jobs=1)
+                              eval_runs=4)
 
 
 def test_collected_batch_is_whole_runs_of_non_terminal_transitions() -> None:

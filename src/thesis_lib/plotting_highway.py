@@ -263,3 +263,23 @@ def plot_relative_grid(snapshot: Any) -> plt.Figure:
     for ax in axes:
         ax.axis("off")
     return fig
+
+
+def plot_cross_check(data: Any) -> plt.Figure:
+    """The same learners on both simulators (mean speed), and the crash rate on highway-env."""
+    use_style()
+    names = ["idle", "random", "FQI", "DQN"]
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.8), gridspec_kw={"width_ratios": [2, 1]})
+    x = np.arange(len(names))
+    he = [data.highway_env[n].mph for n in names]
+    axes[0].bar(x - 0.2, [data.deeptraffic[n] for n in names], width=0.4, label="DeepTraffic (mean over the evaluation runs)")
+    axes[0].bar(x + 0.2, [h.mean() for h in he], width=0.4, yerr=[h.std(ddof=1) if len(h) > 1 else 0 for h in he],
+                capsize=3, label=f"highway-fast-v0 ({len(he[0])} episodes, crashes count 0 mph after)")
+    axes[0].set_xticks(x, ["do-nothing / idle", "random", "FQI (random batch)", "DQN"])
+    axes[0].set_ylabel("mean speed (mph)")
+    axes[0].legend(fontsize=8, loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=2)
+    axes[1].bar(x, [data.highway_env[n].crashed.mean() for n in names], color="#D55E00")
+    axes[1].set_xticks(x, names)
+    axes[1].set_ylim(0, 1)
+    axes[1].set_ylabel("share of highway-env episodes ending in a crash")
+    return fig

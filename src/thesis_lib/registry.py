@@ -22,7 +22,11 @@ from thesis_lib.claims import ClaimRecord, Ledger
 from thesis_lib.profiles import current_profile
 
 #: Modules whose import registers figures and claims, one per chapter.
-EXPERIMENT_MODULES: tuple[str, ...] = ("thesis_lib.experiments.background", "thesis_lib.experiments.highway")
+EXPERIMENT_MODULES: tuple[str, ...] = (
+    "thesis_lib.experiments.background",
+    "thesis_lib.experiments.highway",
+    "thesis_lib.experiments.highway_env_check",
+)
 
 
 @dataclass(frozen=True)

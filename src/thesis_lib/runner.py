@@ -138,3 +138,34 @@ def run_jobs(
     with backend_context:
         results = joblib.Parallel(n_jobs=n_jobs, return_as="generator")(tasks)
         return list(progress(results, desc=desc or getattr(fn, "__name__", "jobs"), total=len(jobs)))
+
+
+def _warm(fn: Callable[[Any, int], Any], config: Any, seed: int, location: str) -> None:
+    _cached_call(fn, config, seed, location)
+
+
+def warm_cache(
+    calls: Sequence[tuple[Callable[[Any, int], Any], Any, int]], *, n_jobs: int | None = None,
+    desc: str = "experiments",
+) -> int:
+    """Compute and cache every ``(fn, config, seed)`` call not cached yet, in parallel processes.
+
+    For a chapter whose experiments are independent but of different kinds (one function each), so
+    that :func:`run_jobs` cannot take them as one sweep: they run side by side, each as its own job,
+    and later calls of :func:`run_jobs` with the same arguments read the cache. List the longest
+    first: workers take the calls in order. Returns how many calls were computed.
+    """
+    location = str(cache_dir())
+    Path(location).mkdir(parents=True, exist_ok=True)
+    cached = _memory(location).cache(_call)
+    todo = [(fn, config, seed) for fn, config, seed in calls
+            if not cached.check_call_in_cache(fn, config, seed, library_fingerprint())]
+    if not todo:
+        return 0
+    if n_jobs is None:
+        n_jobs = int(os.environ.get("THESIS_N_JOBS", "0")) or (os.cpu_count() or 1)
+    tasks = (joblib.delayed(_warm)(fn, config, seed, location) for fn, config, seed in todo)
+    runner = joblib.Parallel(n_jobs=max(1, min(n_jobs, len(todo))), batch_size=1, return_as="generator_unordered")
+    for _ in progress(runner(tasks), desc=desc, total=len(todo)):
+        pass
+    return len(todo)

@@ -19,9 +19,9 @@ One function per figure or table, each returning plain data:
 
 from __future__ import annotations
 
-import copy
 import io
-from dataclasses import dataclass, field, replace
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -33,7 +33,7 @@ from thesis_lib.claims import ClaimRecord, Verdict, fraction_verdict, judge
 from thesis_lib.envs import deeptraffic as dt
 from thesis_lib.profiles import budget, current_profile
 from thesis_lib.registry import register_claims, register_figure
-from thesis_lib.runner import run_jobs
+from thesis_lib.runner import run_jobs, warm_cache
 from thesis_lib.stats import mean_ci
 
 NOTEBOOK_SIMULATOR = "notebooks/highway/deeptraffic.md"
@@ -74,7 +74,6 @@ class ProtocolConfig:
     n_trees: int = 50
     min_samples_split: int = 2
     eval_runs: int = 500
-    n_jobs: int = 2  # processes sharing each evaluation (the scores do not depend on it)
 
     def __post_init__(self) -> None:
         if self.batch_transitions % DECISIONS_PER_EPISODE:
@@ -198,16 +197,20 @@ class FQICurve:
 
 
 def _fqi_curve(batch: Transitions, config: ProtocolConfig, seed: int, desc: str) -> tuple[FQICurve, QFunction]:
-    """Run FQI and evaluate the greedy policy of every iterate; return the curve and the best iterate."""
-    per_run: list[np.ndarray] = []
-    best: dict[str, object] = {"mean": -np.inf}
+    """Run FQI and evaluate the greedy policy of every iterate; return the curve and the best iterate.
 
-    def evaluate(n: int, q_function: QFunction) -> float:
-        runs_mph = dt.evaluate(GreedyQ(q_function), config.env, runs=config.eval_runs, n_jobs=config.n_jobs).runs_mph
-        per_run.append(runs_mph)
-        if runs_mph.mean() > best["mean"]:
-            best.update(mean=runs_mph.mean(), n=n, q=copy.deepcopy(q_function))
-        return float(runs_mph.mean())
+    Each iterate is evaluated in a background thread while the next one is fitted (the tree fits run
+    outside Python's lock), at most one evaluation at a time. The scores depend only on the iterate and
+    the evaluation seeds, so the overlap changes the timing, not the numbers.
+    """
+    evaluations: list[Future] = []
+    pool = ThreadPoolExecutor(max_workers=1)
+
+    def evaluate(n: int, q_function: QFunction) -> None:
+        if evaluations:
+            evaluations[-1].result()  # keep one evaluation in flight
+        policy = GreedyQ(q_function)  # each iterate is a new regressor, so this one stays as it is
+        evaluations.append(pool.submit(lambda: (policy, dt.evaluate(policy, config.env, runs=config.eval_runs).runs_mph)))
 
     def regressor(n: int):
         # one thread: a forest's threaded predict sums its trees in a varying order, and the rounding
@@ -215,8 +218,11 @@ def _fqi_curve(batch: Transitions, config: ProtocolConfig, seed: int, desc: str)
         return make_regressor(config.regressor, n_estimators=config.n_trees, min_samples_split=config.min_samples_split,
                               random_state=seed + n, n_jobs=1)
 
-    result = fitted_q_iteration(batch, regressor, n_actions=len(dt.ACTIONS), gamma=config.gamma,
-                                n_iterations=config.fqi_iterations, callback=evaluate, progress_desc=desc)
+    with pool:
+        result = fitted_q_iteration(batch, regressor, n_actions=len(dt.ACTIONS), gamma=config.gamma,
+                                    n_iterations=config.fqi_iterations, callback=evaluate, progress_desc=desc)
+        policies, per_run = zip(*(future.result() for future in evaluations))
+    best = int(np.argmax([r.mean() for r in per_run]))  # the first of equal means
     runs = np.array(per_run)
     low, high = zip(*(mean_ci(r)[1:] for r in runs)) if len(runs[0]) > 1 else (runs.mean(1), runs.mean(1))
     iterations: list[FQIIteration] = result.iterations
@@ -229,9 +235,9 @@ def _fqi_curve(batch: Transitions, config: ProtocolConfig, seed: int, desc: str)
         upper_bound=np.array([it.upper_bound for it in iterations]), abs_bound=iterations[0].abs_bound,
         within_bounds=np.array([it.within_abs_bound and it.within_sharp_bounds for it in iterations]),
         fit_seconds=np.array([it.fit_seconds for it in iterations]),
-        best_iteration=int(best["n"]), best_runs_mph=runs[int(best["n"]) - 1], final_runs_mph=runs[-1],
+        best_iteration=best + 1, best_runs_mph=runs[best], final_runs_mph=runs[-1],
     )
-    return curve, best["q"]  # type: ignore[return-value]
+    return curve, policies[best].q_function
 
 
 @dataclass(frozen=True)
@@ -370,8 +376,6 @@ def dqn_run(config: DQNRunConfig, seed: int) -> DQNRun:
 
 
 def _settings(env: dt.DeepTrafficConfig) -> dict:
-    from dataclasses import asdict
-
     return asdict(env)
 
 
@@ -430,10 +434,13 @@ def sb3_run(config: SB3Config, seed: int) -> np.ndarray:
     return dt.evaluate(policy, replace(config.env, reward="mph"), runs=config.eval_runs).runs_mph
 
 
-def sb3_reference(profile: str | None = None) -> np.ndarray:
+def sb3_config(profile: str | None = None) -> SB3Config:
     b = budget("highway", profile)
-    config = SB3Config(total_steps=b["dqn_steps"], eval_runs=b["eval_runs"])
-    return run_jobs(sb3_run, [(config, BASE_SEED)], desc="SB3 DQN")[0]
+    return SB3Config(total_steps=b["dqn_steps"], eval_runs=b["eval_runs"])
+
+
+def sb3_reference(profile: str | None = None) -> np.ndarray:
+    return run_jobs(sb3_run, [(sb3_config(profile), BASE_SEED)], desc="SB3 DQN")[0]
 
 
 # --- data efficiency (C2) ------------------------------------------------------------------------------
@@ -451,6 +458,14 @@ def fqi_final_run(config: ProtocolConfig, seed: int) -> np.ndarray:
     return dt.evaluate(GreedyQ(result.q_function), config.env, runs=config.eval_runs).runs_mph
 
 
+def size_jobs(profile: str | None = None) -> list[tuple[ProtocolConfig, int]]:
+    """FQI on random batches of a quarter and a half of the main batch size (whole runs)."""
+    main = protocol(profile)
+    sizes = sorted({max(DECISIONS_PER_EPISODE, main.batch_transitions // k // DECISIONS_PER_EPISODE
+                        * DECISIONS_PER_EPISODE) for k in (4, 2)})
+    return [(replace(main, batch_transitions=n), BASE_SEED + 17) for n in sizes]
+
+
 @dataclass(frozen=True)
 class DataEfficiency:
     fqi_transitions: np.ndarray
@@ -466,16 +481,13 @@ class DataEfficiency:
 def data_efficiency(profile: str | None = None) -> DataEfficiency:
     """FQI (random batches of a quarter, a half and all of the main batch size; its final iterate)
     against DT-DQN's curve, with SB3's DQN and the baselines."""
-    main = protocol(profile)
-    sizes = sorted({max(DECISIONS_PER_EPISODE, main.batch_transitions // k // DECISIONS_PER_EPISODE
-                        * DECISIONS_PER_EPISODE) for k in (4, 2)})
-    jobs = [(replace(main, batch_transitions=n, n_jobs=1), BASE_SEED + 17) for n in sizes]
+    jobs = size_jobs(profile)
     runs = run_jobs(fqi_final_run, jobs, desc="FQI by batch size")
     full = fqi_experiment(profile).random.final_runs_mph
     per_size = [*runs, full]
     base = baselines(profile)
     return DataEfficiency(
-        fqi_transitions=np.array([*sizes, main.batch_transitions]),
+        fqi_transitions=np.array([*(config.batch_transitions for config, _ in jobs), protocol(profile).batch_transitions]),
         fqi_mean=np.array([r.mean() for r in per_size]), fqi_sd=np.array([r.std(ddof=1) for r in per_size]),
         dqn=dqn_experiment(profile), sb3_mean=float(sb3_reference(profile).mean()),
         baselines={name: float(base[name].mean()) for name in ("noop", "random")},
@@ -534,12 +546,19 @@ def tree_family_run(config: TreeFamilyConfig, seed: int) -> TreeFamilyRun:
 @register_figure("highway/tree-families", title="FQI with each tree family: convergence and performance",
                  notebook=NOTEBOOK_TREES, plot=plotting.plot_tree_families)
 def tree_families(profile: str | None = None) -> dict[str, TreeFamilyRun]:
-    b = budget("highway", profile)
-    p = protocol(profile, batch_transitions=b["tree_transitions"], fqi_iterations=b["tree_iterations"],
-                 eval_runs=b["tree_eval_runs"], n_jobs=1)
-    runs = run_jobs(tree_family_run, [(TreeFamilyConfig(p, f), BASE_SEED + 5) for f in TREE_FAMILIES],
-                    desc="tree families")
+    runs = run_jobs(tree_family_run, tree_jobs(profile), desc="tree families")
     return {run.family: run for run in runs}
+
+
+def small_protocol(profile: str | None = None) -> ProtocolConfig:
+    """The protocol at the size of the comparisons (tree families, reward scales)."""
+    b = budget("highway", profile)
+    return protocol(profile, batch_transitions=b["tree_transitions"], fqi_iterations=b["tree_iterations"],
+                    eval_runs=b["tree_eval_runs"])
+
+
+def tree_jobs(profile: str | None = None) -> list[tuple[TreeFamilyConfig, int]]:
+    return [(TreeFamilyConfig(small_protocol(profile), family), BASE_SEED + 5) for family in TREE_FAMILIES]
 
 
 # --- fitted value iteration and Gordon's theorem (C8); Fig 3.1 ---------------------------------------------
@@ -684,10 +703,29 @@ def reward_identity_run(config: ProtocolConfig, seed: int) -> RewardIdentity:
 
 
 def reward_identity(profile: str | None = None) -> RewardIdentity:
-    b = budget("highway", profile)
-    config = protocol(profile, batch_transitions=b["tree_transitions"], fqi_iterations=b["tree_iterations"],
-                      eval_runs=b["tree_eval_runs"], n_jobs=1)
-    return run_jobs(reward_identity_run, [(config, BASE_SEED + 3)], desc="reward identity")[0]
+    return run_jobs(reward_identity_run, [(small_protocol(profile), BASE_SEED + 3)], desc="reward identity")[0]
+
+
+def precompute(profile: str | None = None) -> int:
+    """Run this Part's independent experiments side by side (one process per core) and cache them.
+
+    The pages of the Part then only read results. Longest first: the FQI experiment (two batches, every
+    iterate evaluated), then DQN, the highway-env cross-check, stable-baselines3, and the smaller runs.
+    Returns how many were computed (0 when all were cached).
+    """
+    from thesis_lib.experiments import highway_env_check
+
+    calls = [
+        (fqi_experiment_run, protocol(profile), BASE_SEED),
+        (dqn_run, dqn_config(profile), BASE_SEED),
+        *((highway_env_check.cross_check_run, job, seed) for job, seed in highway_env_check.jobs(profile)),
+        (sb3_run, sb3_config(profile), BASE_SEED),
+        *((fqi_final_run, config, seed) for config, seed in size_jobs(profile)),
+        *((tree_family_run, config, seed) for config, seed in tree_jobs(profile)),
+        (reward_identity_run, small_protocol(profile), BASE_SEED + 3),
+        (baselines_run, protocol(profile), BASE_SEED),
+    ]
+    return warm_cache(calls, desc="Part III experiments")
 
 
 @register_claims("highway", notebook=NOTEBOOK_CLAIMS)
