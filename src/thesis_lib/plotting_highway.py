@@ -11,7 +11,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.ticker import MaxNLocator
 
-from thesis_lib.plotting import use_style
+from thesis_lib.plotting import band, use_style
+from thesis_lib.stats import mean_ci
 
 BASELINE_LABELS = {"noop": "do-nothing", "accelerate": "accelerate", "decelerate": "decelerate",
                    "random": "random", "gap-seeking": "gap-seeking heuristic"}
@@ -101,16 +102,18 @@ def plot_fqi_bound(exp: Any) -> plt.Figure:
     return fig
 
 
-def plot_dqn_curve(run: Any) -> plt.Figure:
-    """DT-DQN's mean speed against transitions, with a band of one standard deviation over runs."""
+def plot_dqn_curve(data: Any) -> plt.Figure:
+    """DT-DQN's mean speed against transitions: the mean over seeds with its 95% bootstrap band."""
     use_style()
     fig, ax = plt.subplots(figsize=(7.0, 3.8))
-    ax.plot(run.steps, run.mean, marker="o", markersize=3, label=f"DT-DQN, mean over {run.config.eval_runs} runs")
-    ax.fill_between(run.steps, run.mean - run.sd, run.mean + run.sd, alpha=0.18, linewidth=0,
-                    label="± 1 standard deviation over runs")
-    final = run.final_runs_mph
-    ax.errorbar([run.steps[-1]], [final.mean()], yerr=[final.std(ddof=1)], fmt="s", color="#D55E00",
-                label=f"final policy, {len(final)} runs")
+    n_seeds = len(data.runs)
+    band(ax, data.steps, data.curves, label=f"DT-DQN, mean of {n_seeds} seeds ({data.config.eval_runs} runs each)",
+         marker="o", markersize=3)
+    for curve in data.curves:
+        ax.plot(data.steps, curve, color="#0072B2", linewidth=0.6, alpha=0.35)
+    final = data.final_runs_mph.mean(axis=1)
+    ax.plot(np.full(n_seeds, data.steps[-1]), final, "s", color="#D55E00",
+            label=f"final policies, {data.final_runs_mph.shape[1]} runs each")
     ax.set_xlabel("transitions (decisions) of experience")
     ax.set_ylabel("mean speed (mph)")
     ax.legend(loc="lower right")
@@ -151,10 +154,13 @@ def plot_network(layers: list[dict]) -> plt.Figure:
 def plot_data_efficiency(data: Any) -> plt.Figure:
     """FQI (batch size) and DQN (transitions so far) against experience, with SB3 and the baselines."""
     use_style()
-    fig, ax = plt.subplots(figsize=(7.0, 4.0))
-    ax.errorbar(data.fqi_transitions, data.fqi_mean, yerr=data.fqi_sd, marker="o", capsize=3,
-                label="FQI, extra-trees (batch of random transitions)")
-    ax.plot(data.dqn.steps[1:], data.dqn.mean[1:], marker="s", markersize=4, label="DT-DQN (transitions so far)")
+    fig, ax = plt.subplots(figsize=(7.5, 4.8), layout="constrained")
+    fqi = [mean_ci(m[:, None]) for m in data.fqi_means]
+    mean = np.array([f[0][0] for f in fqi])
+    ax.errorbar(data.fqi_transitions, mean, yerr=[mean - [f[1][0] for f in fqi], [f[2][0] for f in fqi] - mean],
+                marker="o", capsize=3, label="FQI, extra-trees, random batch (95% CI over seeds)")
+    band(ax, data.dqn.steps[1:], data.dqn.curves[:, 1:], label=f"DT-DQN, {len(data.dqn.runs)} seeds",
+         marker="s", markersize=4)
     ax.plot([data.dqn.steps[-1]], [data.sb3_mean], marker="*", markersize=12, linestyle="none",
             label="stable-baselines3 DQN, same budget")
     for name, colour in (("noop", "#000000"), ("random", "#CC79A7")):
@@ -162,7 +168,7 @@ def plot_data_efficiency(data: Any) -> plt.Figure:
     ax.set_xscale("log")
     ax.set_xlabel("transitions of experience")
     ax.set_ylabel("mean speed (mph)")
-    ax.legend(fontsize=8, loc="lower right")
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8)
     return fig
 
 

@@ -34,6 +34,7 @@ from thesis_lib.envs import deeptraffic as dt
 from thesis_lib.profiles import budget, current_profile
 from thesis_lib.registry import register_claims, register_figure
 from thesis_lib.runner import run_jobs, warm_cache
+from thesis_lib.seeding import spawn_seeds
 from thesis_lib.stats import mean_ci
 
 NOTEBOOK_SIMULATOR = "notebooks/highway/deeptraffic.md"
@@ -350,6 +351,7 @@ def dqn_config(profile: str | None = None) -> DQNRunConfig:
 @dataclass(frozen=True)
 class DQNRun:
     config: DQNRunConfig
+    seed: int
     steps: np.ndarray  # transitions at each evaluation
     mean: np.ndarray  # mean speed (mph) of the greedy policy over eval_runs runs
     sd: np.ndarray
@@ -371,7 +373,7 @@ def dqn_run(config: DQNRunConfig, seed: int) -> DQNRun:
                                progress_desc="DT-DQN")
     final = dt.evaluate(dqn_lib.greedy_policy(result.network), eval_env, runs=config.final_eval_runs)
     steps, values = zip(*result.eval_curve)
-    return DQNRun(config, np.array(steps), np.array([v[0] for v in values]), np.array([v[1] for v in values]),
+    return DQNRun(config, seed, np.array(steps), np.array([v[0] for v in values]), np.array([v[1] for v in values]),
                   final.runs_mph, dqn_lib.layer_table(result.network), result.wall_time_s)
 
 
@@ -379,11 +381,41 @@ def _settings(env: dt.DeepTrafficConfig) -> dict:
     return asdict(env)
 
 
+@dataclass(frozen=True)
+class DQNSeeds:
+    """DT-DQN trained from several seeds (the same configuration)."""
+
+    runs: list[DQNRun]
+
+    @property
+    def config(self) -> DQNRunConfig:
+        return self.runs[0].config
+
+    @property
+    def steps(self) -> np.ndarray:
+        return self.runs[0].steps
+
+    @property
+    def curves(self) -> np.ndarray:
+        """Mean speed at each evaluation, shape (seeds, evaluations)."""
+        return np.array([run.mean for run in self.runs])
+
+    @property
+    def final_runs_mph(self) -> np.ndarray:
+        """The final policies over the full evaluation, shape (seeds, runs)."""
+        return np.array([run.final_runs_mph for run in self.runs])
+
+
+def dqn_jobs(profile: str | None = None) -> list[tuple[DQNRunConfig, int]]:
+    config = dqn_config(profile)
+    return [(config, seed) for seed in spawn_seeds(BASE_SEED, budget("highway", profile)["seeds"])]
+
+
 @register_figure("highway/dqn-learning-curve", title="DT-DQN on DeepTraffic: mean speed against transitions",
                  notebook=NOTEBOOK_DQN, plot=plotting.plot_dqn_curve)
-def dqn_experiment(profile: str | None = None) -> DQNRun:
-    """DT-DQN under the profile's budget (one seed)."""
-    return run_jobs(dqn_run, [(dqn_config(profile), BASE_SEED)], desc="DT-DQN")[0]
+def dqn_experiment(profile: str | None = None) -> DQNSeeds:
+    """DT-DQN under the profile's budget, from ``budget("highway")["seeds"]`` seeds."""
+    return DQNSeeds(run_jobs(dqn_run, dqn_jobs(profile), desc="DT-DQN"))
 
 
 @register_figure("highway/fig-5.3", title="The DQN network, drawn from the model",
@@ -459,19 +491,19 @@ def fqi_final_run(config: ProtocolConfig, seed: int) -> np.ndarray:
 
 
 def size_jobs(profile: str | None = None) -> list[tuple[ProtocolConfig, int]]:
-    """FQI on random batches of a quarter and a half of the main batch size (whole runs)."""
+    """FQI on random batches of a quarter and a half of the main batch size (whole runs), one job per seed."""
     main = protocol(profile)
     sizes = sorted({max(DECISIONS_PER_EPISODE, main.batch_transitions // k // DECISIONS_PER_EPISODE
                         * DECISIONS_PER_EPISODE) for k in (4, 2)})
-    return [(replace(main, batch_transitions=n), BASE_SEED + 17) for n in sizes]
+    seeds = spawn_seeds(BASE_SEED + 17, budget("highway", profile)["seeds"])
+    return [(replace(main, batch_transitions=n), seed) for n in sizes for seed in seeds]
 
 
 @dataclass(frozen=True)
 class DataEfficiency:
-    fqi_transitions: np.ndarray
-    fqi_mean: np.ndarray
-    fqi_sd: np.ndarray
-    dqn: DQNRun
+    fqi_transitions: np.ndarray  # batch sizes
+    fqi_means: list[np.ndarray]  # per size: the mean speed of each seed's last iterate
+    dqn: DQNSeeds
     sb3_mean: float
     baselines: dict[str, float]
 
@@ -479,16 +511,16 @@ class DataEfficiency:
 @register_figure("highway/data-efficiency", title="FQI against DQN at equal numbers of transitions",
                  notebook=NOTEBOOK_CLAIMS, plot=plotting.plot_data_efficiency)
 def data_efficiency(profile: str | None = None) -> DataEfficiency:
-    """FQI (random batches of a quarter, a half and all of the main batch size; its final iterate)
-    against DT-DQN's curve, with SB3's DQN and the baselines."""
+    """FQI (random batches of a quarter and a half of the main size over several seeds, and the main
+    experiment's batch R; the last iterate) against DT-DQN's curves, with SB3's DQN and the baselines."""
     jobs = size_jobs(profile)
     runs = run_jobs(fqi_final_run, jobs, desc="FQI by batch size")
-    full = fqi_experiment(profile).random.final_runs_mph
-    per_size = [*runs, full]
+    sizes = sorted({config.batch_transitions for config, _ in jobs})
+    means = [np.array([r.mean() for (config, _), r in zip(jobs, runs) if config.batch_transitions == n]) for n in sizes]
+    means.append(np.array([fqi_experiment(profile).random.final_runs_mph.mean()]))
     base = baselines(profile)
     return DataEfficiency(
-        fqi_transitions=np.array([*(config.batch_transitions for config, _ in jobs), protocol(profile).batch_transitions]),
-        fqi_mean=np.array([r.mean() for r in per_size]), fqi_sd=np.array([r.std(ddof=1) for r in per_size]),
+        fqi_transitions=np.array([*sizes, protocol(profile).batch_transitions]), fqi_means=means,
         dqn=dqn_experiment(profile), sb3_mean=float(sb3_reference(profile).mean()),
         baselines={name: float(base[name].mean()) for name in ("noop", "random")},
     )
@@ -717,7 +749,7 @@ def precompute(profile: str | None = None) -> int:
 
     calls = [
         (fqi_experiment_run, protocol(profile), BASE_SEED),
-        (dqn_run, dqn_config(profile), BASE_SEED),
+        *((dqn_run, config, seed) for config, seed in dqn_jobs(profile)),
         *((highway_env_check.cross_check_run, job, seed) for job, seed in highway_env_check.jobs(profile)),
         (sb3_run, sb3_config(profile), BASE_SEED),
         *((fqi_final_run, config, seed) for config, seed in size_jobs(profile)),
@@ -745,9 +777,9 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     noop, random_ = base["noop"], base["random"]
     r_best = fqi.random.best_runs_mph
     e_best, e_final, r_final = fqi.egreedy.best_runs_mph, fqi.egreedy.final_runs_mph, fqi.random.final_runs_mph
-    dqn_at = dict(zip(eff.dqn.steps.tolist(), eff.dqn.mean.tolist()))
-    paired = [(int(n), float(f), dqn_at[min(dqn_at, key=lambda s: abs(s - n))])
-              for n, f in zip(eff.fqi_transitions, eff.fqi_mean)]
+    dqn_at = dict(zip(eff.dqn.steps.tolist(), eff.dqn.curves.mean(axis=0).tolist()))
+    paired = [(int(n), float(f.mean()), dqn_at[min(dqn_at, key=lambda s: abs(s - n))])
+              for n, f in zip(eff.fqi_transitions, eff.fqi_means)]
     ks = scipy_stats.ks_2samp(fqi.rewards_egreedy, fqi.rewards_random)
     identity = reward_identity(profile)
     background_records = {r.id.split("/")[-1]: r for r in background.claims(profile)}
@@ -767,7 +799,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
               fmt=lambda m: "; ".join(f"{n:,} transitions: FQI {f:.1f} vs DQN {d:.1f} mph" for n, f, d in m)),
         judge(id="C3", statement="Early online learning is nearly random: DQN's first evaluations are at about "
               "the random policy's level or below", source="thesis 002 ch. 1",
-              measured=(float(dqn.mean[0]), float(random_.mean())), predicate=lambda m: m[0] <= m[1] + 2.0,
+              measured=(float(dqn.curves[:, 0].mean()), float(random_.mean())), predicate=lambda m: m[0] <= m[1] + 2.0,
               fmt=lambda m: f"DQN at 0 transitions {m[0]:.1f} mph; random policy {m[1]:.1f} mph"),
         judge(id="C4", statement="FQI on batch E (epsilon-greedy around the recovered policy) reaches a higher "
               "mean speed than FQI on batch R (inferred from Fig 5.5)", source="thesis 002 Fig 5.5",
