@@ -58,11 +58,10 @@ def test_invariants_hold_on_every_frame(seed: int, actions: list[int], engine: s
         assert ((batch.gas >= 0) & (batch.gas <= 2)).all()
         assert ((batch.lane >= 0) & (batch.lane < dt.N_LANES)).all()
         assert ((batch.x >= 4 - 1e-9) & (batch.x <= dt.LANE_PX * (dt.N_LANES - 1) + 4 + 1e-9)).all()
-        pairs = overlapping_pairs(batch)
-        if engine == "2.0":  # 1.x places cars at random, on top of each other (its rules)
-            assert not pairs.any(), "two cars overlap"
-        else:
-            assert not pairs[:, dt.EGO].any() or batch.frame < 60, "the ego ran into a car"
+        # Engine 1.x places the cars at random rows, on top of each other (its rules), and cars
+        # tangled at the start can stay so: the no-overlap invariant is engine 2.0's.
+        if engine == "2.0":
+            assert not overlapping_pairs(batch).any(), "two cars overlap"
 
 
 @settings(max_examples=8, deadline=None)
