@@ -75,3 +75,13 @@ def test_a_new_library_version_invalidates_the_cache(tmp_path, monkeypatch):
     monkeypatch.setattr(runner, "library_fingerprint", lambda **kw: "9.9.9+feedface")
     runner.run_jobs(noisy_sum, [(config, 0)], n_jobs=1)
     assert Path(config.log).read_text().count("call") == 2
+
+
+def test_warm_cache_computes_each_missing_call_once_in_parallel(tmp_path):
+    log = str(tmp_path / "log")
+    calls = [(noisy_sum, Config(7, log), seed) for seed in range(3)]
+    assert runner.warm_cache(calls, n_jobs=2) == 3
+    assert runner.warm_cache(calls, n_jobs=2) == 0  # all cached now
+    served = runner.run_jobs(noisy_sum, [(config, seed) for _, config, seed in calls], n_jobs=1)
+    assert served == [noisy_sum(Config(7, str(tmp_path / "other")), seed) for seed in range(3)]
+    assert Path(log).read_text().count("call") == 3  # run_jobs read what the workers cached

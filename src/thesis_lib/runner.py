@@ -84,11 +84,14 @@ def _call(fn: Callable[[Any, int], R], config: Any, seed: int, library_version: 
 
 
 def _cached_call(
-    fn: Callable[[Any, int], R], config: Any, seed: int, location: str | None
+    fn: Callable[[Any, int], R], config: Any, seed: int, location: str | None, library_version: str
 ) -> R:
+    """``fn(config, seed)`` through the cache. ``library_version`` is the caller's fingerprint, passed
+    on so that a worker files its result under the key the caller will look for, even if the sources
+    changed on disk in between."""
     if location is None:
         return fn(config, seed)
-    return _memory(location).cache(_call)(fn, config, seed, library_fingerprint())
+    return _memory(location).cache(_call)(fn, config, seed, library_version)
 
 
 def run_jobs(
@@ -132,7 +135,8 @@ def run_jobs(
     if location is not None:
         Path(location).mkdir(parents=True, exist_ok=True)
 
-    tasks = (joblib.delayed(_cached_call)(fn, config, seed, location) for config, seed in jobs)
+    version = library_fingerprint()
+    tasks = (joblib.delayed(_cached_call)(fn, config, seed, location, version) for config, seed in jobs)
     # parallel_config, unlike Parallel(backend=...), also knows the external backends ("dask")
     backend_context = joblib.parallel_config(backend=backend) if backend else contextlib.nullcontext()
     with backend_context:
@@ -140,8 +144,8 @@ def run_jobs(
         return list(progress(results, desc=desc or getattr(fn, "__name__", "jobs"), total=len(jobs)))
 
 
-def _warm(fn: Callable[[Any, int], Any], config: Any, seed: int, location: str) -> None:
-    _cached_call(fn, config, seed, location)
+def _warm(fn: Callable[[Any, int], Any], config: Any, seed: int, location: str, library_version: str) -> None:
+    _cached_call(fn, config, seed, location, library_version)
 
 
 def warm_cache(
@@ -158,13 +162,14 @@ def warm_cache(
     location = str(cache_dir())
     Path(location).mkdir(parents=True, exist_ok=True)
     cached = _memory(location).cache(_call)
+    version = library_fingerprint()
     todo = [(fn, config, seed) for fn, config, seed in calls
-            if not cached.check_call_in_cache(fn, config, seed, library_fingerprint())]
+            if not cached.check_call_in_cache(fn, config, seed, version)]
     if not todo:
         return 0
     if n_jobs is None:
         n_jobs = int(os.environ.get("THESIS_N_JOBS", "0")) or (os.cpu_count() or 1)
-    tasks = (joblib.delayed(_warm)(fn, config, seed, location) for fn, config, seed in todo)
+    tasks = (joblib.delayed(_warm)(fn, config, seed, location, version) for fn, config, seed in todo)
     runner = joblib.Parallel(n_jobs=max(1, min(n_jobs, len(todo))), batch_size=1, return_as="generator_unordered")
     for _ in progress(runner(tasks), desc=desc, total=len(todo)):
         pass

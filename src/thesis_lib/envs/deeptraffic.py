@@ -745,9 +745,7 @@ class DeepTrafficEnv(gym.Env):
             raise ValueError(f"render_mode={render_mode!r} is not allowed; choose None or 'rgb_array'")
         self.config = DeepTrafficConfig(**settings)  # type: ignore[arg-type]
         self.render_mode = render_mode
-        self.action_space = gym.spaces.Discrete(len(ACTIONS))
-        low, high = _observation_bounds(self.config)
-        self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
+        self.action_space, self.observation_space = _spaces(self.config)
         self._batch: TrafficBatch | None = None
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -809,9 +807,7 @@ class DeepTrafficVectorEnv(gym.vector.VectorEnv):
             raise ValueError(f"num_envs={num_envs!r} must be a positive integer")
         self.config = DeepTrafficConfig(**settings)  # type: ignore[arg-type]
         self.num_envs = num_envs
-        self.single_action_space = gym.spaces.Discrete(len(ACTIONS))
-        low, high = _observation_bounds(self.config)
-        self.single_observation_space = gym.spaces.Box(low, high, dtype=np.float32)
+        self.single_action_space, self.single_observation_space = _spaces(self.config)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
         self._batch: TrafficBatch | None = None
@@ -837,6 +833,12 @@ class DeepTrafficVectorEnv(gym.vector.VectorEnv):
             info = {"final_obs": obs, "_final_obs": truncated.copy()}
             obs = self._new_roads()
         return obs, reward.astype(np.float64), np.zeros(self.num_envs, dtype=bool), truncated, info
+
+
+def _spaces(config: DeepTrafficConfig) -> tuple[gym.spaces.Discrete, gym.spaces.Box]:
+    """The action space (the game's five actions) and the observation space of one road."""
+    low, high = _observation_bounds(config)
+    return gym.spaces.Discrete(len(ACTIONS)), gym.spaces.Box(low, high, dtype=np.float32)
 
 
 def _observation_bounds(config: DeepTrafficConfig) -> tuple[np.ndarray, np.ndarray]:
