@@ -163,7 +163,7 @@ def warm_cache(
     Path(location).mkdir(parents=True, exist_ok=True)
     cached = _memory(location).cache(_call)
     version = library_fingerprint()
-    todo = [(fn, config, seed) for fn, config, seed in calls
+    todo = [(fn, config, seed) for fn, config, seed in dict.fromkeys(calls)  # each distinct call once
             if not cached.check_call_in_cache(fn, config, seed, version)]
     if not todo:
         return 0

@@ -582,6 +582,19 @@ def tree_families(profile: str | None = None) -> dict[str, TreeFamilyRun]:
     return {run.family: run for run in runs}
 
 
+def encoding_jobs(profile: str | None = None) -> list[tuple[TreeFamilyConfig, int]]:
+    """Extra-trees FQI on the same small random batch seen through the compact and the relative encoding."""
+    small = small_protocol(profile)
+    return [(TreeFamilyConfig(replace(small, env=replace(small.env, observation=obs)), "extra-trees"), BASE_SEED + 5)
+            for obs in ("compact", "relative")]
+
+
+def encodings(profile: str | None = None) -> dict[str, TreeFamilyRun]:
+    """The cost of the state encoding: FQI with the compact (29) and the full relative (129) features."""
+    runs = run_jobs(tree_family_run, encoding_jobs(profile), desc="encodings")
+    return {config.protocol.env.observation: run for (config, _), run in zip(encoding_jobs(profile), runs)}
+
+
 def small_protocol(profile: str | None = None) -> ProtocolConfig:
     """The protocol at the size of the comparisons (tree families, reward scales)."""
     b = budget("highway", profile)
@@ -753,7 +766,7 @@ def precompute(profile: str | None = None) -> int:
         *((highway_env_check.cross_check_run, job, seed) for job, seed in highway_env_check.jobs(profile)),
         (sb3_run, sb3_config(profile), BASE_SEED),
         *((fqi_final_run, config, seed) for config, seed in size_jobs(profile)),
-        *((tree_family_run, config, seed) for config, seed in tree_jobs(profile)),
+        *((tree_family_run, config, seed) for config, seed in [*tree_jobs(profile), *encoding_jobs(profile)]),
         (reward_identity_run, small_protocol(profile), BASE_SEED + 3),
         (baselines_run, protocol(profile), BASE_SEED),
     ]
