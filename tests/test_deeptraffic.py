@@ -29,18 +29,6 @@ def overlapping_pairs(batch: dt.TrafficBatch) -> np.ndarray:
     return pairs
 
 
-def frames(batch: dt.TrafficBatch, actions: np.ndarray):
-    """Run decisions ``actions`` (n_decisions, B), yielding after every single frame."""
-    for action in actions:
-        batch.interval_sum[:] = 0.0
-        batch._apply_gas(action)
-        batch._apply_lane_change(action)
-        for _ in range(batch.config.frames_per_decision):
-            batch.frame += 1
-            batch._step_frame()
-            yield
-
-
 @settings(max_examples=12, deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),
@@ -51,17 +39,32 @@ def test_invariants_hold_on_every_frame(seed: int, actions: list[int], engine: s
     batch = dt.TrafficBatch(dt.DeepTrafficConfig(engine=engine), dt.run_keys(seed, 3))
     plan = np.repeat(np.asarray(actions)[:, None], 3, axis=1)
     plan[:, 1] = plan[::-1, 0]  # the runs follow different sequences
-    for _ in frames(batch, plan):
-        mph = dt.MPH_PER_PX_FRAME * batch.safety * batch.gas
-        assert ((mph >= 0) & (mph <= dt.MAX_MPH + 1e-9)).all()
-        assert ((batch.safety >= 0) & (batch.safety <= 2)).all()
-        assert ((batch.gas >= 0) & (batch.gas <= 2)).all()
-        assert ((batch.lane >= 0) & (batch.lane < dt.N_LANES)).all()
-        assert ((batch.x >= 4 - 1e-9) & (batch.x <= dt.LANE_PX * (dt.N_LANES - 1) + 4 + 1e-9)).all()
-        # Engine 1.x places the cars at random rows, on top of each other (its rules), and cars
-        # tangled at the start can stay so: the no-overlap invariant is engine 2.0's.
-        if engine == "2.0":
-            assert not overlapping_pairs(batch).any(), "two cars overlap"
+    for action in plan:
+        batch.decide(action, on_frame=check_invariants)
+
+
+def check_invariants(batch: dt.TrafficBatch) -> None:
+    mph = dt.MPH_PER_PX_FRAME * batch.safety * batch.gas
+    assert ((mph >= 0) & (mph <= dt.MAX_MPH + 1e-9)).all()
+    assert ((batch.safety >= 0) & (batch.safety <= 2)).all()
+    assert ((batch.gas >= 0) & (batch.gas <= 2)).all()
+    assert ((batch.lane >= 0) & (batch.lane < dt.N_LANES)).all()
+    assert ((batch.x >= 4 - 1e-9) & (batch.x <= dt.LANE_PX * (dt.N_LANES - 1) + 4 + 1e-9)).all()
+    # Engine 1.x places the cars at random rows, on top of each other (its rules), and cars
+    # tangled at the start can stay so: the no-overlap invariant is engine 2.0's.
+    if batch.config.engine == "2.0":
+        assert not overlapping_pairs(batch).any(), "two cars overlap"
+
+
+def test_no_overlap_when_the_ego_weaves_between_lanes() -> None:
+    """A case a review found: the ego changing lanes while a slower car enters its target lane ahead
+    (the ego's centre column is still on its old lane)."""
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(), dt.run_keys(123, 200))
+    weave = [dt.LEFT, dt.RIGHT, dt.RIGHT, dt.LEFT]
+    k = 0
+    while not batch.run_over:
+        batch.decide(weave[k % 4], on_frame=check_invariants)
+        k += 1
 
 
 @settings(max_examples=8, deadline=None)
@@ -197,17 +200,18 @@ def test_game_numbers_are_reproduced_statistically() -> None:
 
 
 def test_evaluation_is_deterministic_and_batch_size_free() -> None:
-    config = dt.DeepTrafficConfig(frames_per_run=300)
-    a = dt.evaluate(dt.fixed_policy("random", seed=1), config, runs=6, seed=9)
-    b = dt.evaluate(dt.fixed_policy("random", seed=1), config, runs=6, seed=9, batch_size=6)
-    noop_split = dt.evaluate(dt.fixed_policy("noop"), config, runs=6, seed=9, batch_size=4)
-    noop_whole = dt.evaluate(dt.fixed_policy("noop"), config, runs=6, seed=9)
-    np.testing.assert_array_equal(a.runs_mph, b.runs_mph)
+    config = dt.DeepTrafficConfig(frames_per_run=300, observation="compact")
+    first = dt.evaluate(dt.fixed_policy("random", seed=1), config, runs=6, seed=9)
+    again = dt.evaluate(dt.fixed_policy("random", seed=1), config, runs=6, seed=9)
+    np.testing.assert_array_equal(first.runs_mph, again.runs_mph)
+    policy = dt.gap_seeking_policy(config)  # a function of the observation: grouping cannot matter
+    noop_split = dt.evaluate(policy, config, runs=6, seed=9, batch_size=4)
+    noop_whole = dt.evaluate(policy, config, runs=6, seed=9)
     np.testing.assert_array_equal(noop_split.runs_mph, noop_whole.runs_mph)
-    in_two_processes = dt.evaluate(dt.fixed_policy("noop"), config, runs=6, seed=9, n_jobs=2)
+    in_two_processes = dt.evaluate(policy, config, runs=6, seed=9, n_jobs=2)
     np.testing.assert_array_equal(in_two_processes.runs_mph, noop_whole.runs_mph)
-    summary = a.summary()
-    assert summary["runs"] == 6 and summary["median"] == pytest.approx(np.median(a.runs_mph))
+    summary = first.summary()
+    assert summary["runs"] == 6 and summary["median"] == pytest.approx(np.median(first.runs_mph))
 
 
 @pytest.mark.parametrize(

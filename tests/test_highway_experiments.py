@@ -23,6 +23,14 @@ def test_collected_batch_is_whole_runs_of_non_terminal_transitions() -> None:
     np.testing.assert_array_equal(batch.next_states[:65], batch.states[1:66])
 
 
+def test_batch_length_follows_the_run_length() -> None:
+    env = dt.DeepTrafficConfig(observation="compact", frames_per_run=301)  # 10 full decisions
+    batch = highway.collect_batch(dt.fixed_policy("noop"), env, 20, seed=0)
+    np.testing.assert_array_equal(batch.next_states[:9], batch.states[1:10])
+    with pytest.raises(ValueError, match="multiple"):
+        highway.collect_batch(dt.fixed_policy("noop"), env, 25, seed=0)
+
+
 def test_epsilon_greedy_explores_at_the_stated_rate() -> None:
     obs = np.zeros((4000, 3))
     greedy = highway.EpsilonGreedy(dt.fixed_policy("left"), 0.0, seed=0)

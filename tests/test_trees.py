@@ -152,3 +152,11 @@ def test_make_regressor_knows_the_five_families():
     assert (extra.max_features, extra.bootstrap, extra.n_estimators, extra.min_samples_split) == (1.0, False, 7, 3)
     bagging = make_regressor("bagging", n_estimators=7, min_samples_split=3, random_state=0, n_jobs=1)
     assert (bagging.max_features, bagging.bootstrap) == (1.0, True)
+
+
+def test_fqi_regressors_freeze_only_the_convergent_families():
+    from thesis_lib.algorithms.trees import CONVERGENT, fqi_regressors
+
+    for name, convergent in CONVERGENT.items():
+        factory = fqi_regressors(name, n_estimators=3, min_samples_split=5, random_state=0)
+        assert (factory(1) is factory(2)) == convergent, name

@@ -458,3 +458,18 @@ def make_regressor(name: str, *, n_estimators: int, min_samples_split: int, rand
         case "kd-tree":
             return KDTreeRegressor(min_samples_split=min_samples_split)
     raise ValueError(f"name must be one of {', '.join(map(repr, CONVERGENT))}; got {name!r}")
+
+
+def fqi_regressors(name: str, *, n_estimators: int, min_samples_split: int, random_state: int, n_jobs: int = 1):
+    """The ``regressor_factory`` of :func:`thesis_lib.algorithms.fqi.fitted_q_iteration` for one family.
+
+    A family with a fixed kernel (:data:`CONVERGENT`) gets one instance for every iteration, so that its
+    structure stays frozen (thesis 002 sec. 3.3); the others get a new regressor at iteration ``n``,
+    seeded ``random_state + n``.
+    """
+    shared = make_regressor(name, n_estimators=n_estimators, min_samples_split=min_samples_split,
+                            random_state=random_state, n_jobs=n_jobs)
+    if CONVERGENT[name]:
+        return lambda n: shared
+    return lambda n: make_regressor(name, n_estimators=n_estimators, min_samples_split=min_samples_split,
+                                    random_state=random_state + n, n_jobs=n_jobs)

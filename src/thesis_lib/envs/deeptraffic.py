@@ -329,8 +329,8 @@ class TrafficBatch:
         if len(runs) == 0:
             return
         entry = np.where(top[runs, cars], RESPAWN_BOTTOM_PX, RESPAWN_TOP_PX)
-        first = np.ones(len(runs), dtype=bool)  # one entry per road and end per frame
-        first[1:] = (runs[1:] != runs[:-1]) | (entry[1:] != entry[:-1])
+        first = np.zeros(len(runs), dtype=bool)  # one entry per road and end per frame
+        first[np.unique(np.stack([runs, entry]), axis=1, return_index=True)[1]] = True
         lane_left = LANE_PX * np.arange(N_LANES) + 4.0
         x_overlap = np.abs(self.x[runs][:, :, None] - lane_left) < CAR_WIDTH_PX
         x_overlap |= self.lane[runs][:, :, None] == np.arange(N_LANES)  # lanes being moved into
@@ -420,15 +420,30 @@ class TrafficBatch:
         return self._padded[:, 1:-1, first : first + N_ROWS]
 
     def _forward_safety(self) -> np.ndarray:
-        """Safety factor c of every car: slow down for a car up to 4 patches ahead, never outrun it."""
+        """Safety factor c of every car: slow down for a car up to 4 patches ahead, never outrun it.
+
+        The game reads the column under the car's centre. A car changing lanes also reads the lanes
+        under both edges of its body and its target lane (REC: reading the centre alone, it can run
+        into a car in the lane it is leaving or entering, which its centre has not reached).
+        """
         centre = np.floor((self.x + CAR_WIDTH_PX / 2) / LANE_PX).astype(np.int64)
-        rows = self._front_rows()[..., None] - _AHEAD
-        lead = self._padded.ravel()[self._flat(self._rows[:, None, None], centre[..., None], rows)]
+        cap = self._cap(self._rows[:, None], centre, self._front_rows(), self.gas)
+        moving = np.abs(self.x - (LANE_PX * self.lane + 4.0)) >= 0.5
+        if moving.any():
+            runs, cars = np.nonzero(moving)
+            x, front, gas = self.x[runs, cars], self._front_rows()[runs, cars], self.gas[runs, cars]
+            for lanes in (np.floor(x / LANE_PX), np.floor((x + CAR_WIDTH_PX - 1e-9) / LANE_PX), self.lane[runs, cars]):
+                cap[runs, cars] = np.minimum(cap[runs, cars], self._cap(runs, lanes.astype(np.int64), front, gas))
+        return cap
+
+    def _cap(self, runs: np.ndarray, lanes: np.ndarray, front: np.ndarray, gas: np.ndarray) -> np.ndarray:
+        """The forward check on one column per car: c <= 0.5 (k - 1) and c <= lead / a for the first
+        occupied cell k = 1..4 patches ahead of the front bumper."""
+        lead = self._padded.ravel()[self._flat(runs[..., None], lanes[..., None], front[..., None] - _AHEAD)]
         occupied = lead < self.config.empty
         with np.errstate(divide="ignore", invalid="ignore"):
-            follow = lead / self.gas[..., None]  # a = 0 gives inf or nan: no cap from the car ahead
-        cap = np.where(occupied, np.fmin(_STOP_CAP, follow), 2.0)
-        return cap.min(axis=-1)
+            follow = lead / gas[..., None]  # a = 0 gives inf or nan: no cap from the car ahead
+        return np.where(occupied, np.fmin(_STOP_CAP, follow), 2.0).min(axis=-1)
 
     def lane_change_allowed(self, runs: np.ndarray, cars: np.ndarray, direction: np.ndarray) -> np.ndarray:
         """The lateral safety check (spec sec. 3.2) for the listed (run, car, +-1) lane changes.
@@ -699,9 +714,10 @@ def evaluate(
     run's score is its mean ego speed in mph over all its frames; the game reports the median over
     500 runs of 2000 frames, thesis 002 (Fig 5.5) the mean and standard deviation.
 
-    ``n_jobs > 1`` splits the runs among that many processes (the policy must then be picklable);
-    each run depends on its own key only, so the scores are the same for any ``n_jobs`` and
-    ``batch_size``.
+    ``n_jobs > 1`` splits the runs among that many processes (the policy must then be picklable).
+    Each run's traffic depends on its own key only, so for a policy that is a function of the
+    observation the scores are the same for any ``n_jobs`` and ``batch_size``; a policy with its own
+    random stream (``random``, epsilon-greedy) draws differently when the runs are grouped differently.
     """
     if n_jobs < 1:
         raise ValueError(f"n_jobs={n_jobs!r} must be at least 1")

@@ -28,7 +28,7 @@ import numpy as np
 from thesis_lib import plotting_highway as plotting
 from thesis_lib.algorithms import dqn as dqn_lib
 from thesis_lib.algorithms.fqi import FQIIteration, QFunction, Transitions, fitted_q_iteration
-from thesis_lib.algorithms.trees import CONVERGENT, ensemble_kernel, make_regressor
+from thesis_lib.algorithms.trees import CONVERGENT, ensemble_kernel, fqi_regressors, make_regressor
 from thesis_lib.claims import ClaimRecord, Verdict, fraction_verdict, judge
 from thesis_lib.envs import deeptraffic as dt
 from thesis_lib.profiles import budget, current_profile
@@ -44,7 +44,7 @@ NOTEBOOK_FQI = "notebooks/highway/fqi_experiments.md"
 NOTEBOOK_CLAIMS = "notebooks/highway/conclusions.md"
 BASE_SEED = 2020
 DECISIONS_PER_EPISODE = 66  # full 30-frame decisions in a 2000-frame run (spec sec. 3.4)
-GAME_WINDOW = dict(lanes_side=1, patches_ahead=10, patches_behind=0)  # the settings of the EXT numbers
+HELDOUT_SEED = dt.EVALUATION_SEED + 1  # evaluation runs for re-scoring a selected iterate
 BASELINES = ("noop", "accelerate", "decelerate", "random", "gap-seeking")
 
 
@@ -127,27 +127,31 @@ def collect_batch(policy: dt.Policy, env: dt.DeepTrafficConfig, n_transitions: i
     Transitions are never terminal: DeepTraffic has no terminal states, and the end of a run is a
     truncation, so FQI always bootstraps (spec sec. 6 item 13).
     """
-    runs = n_transitions // DECISIONS_PER_EPISODE
+    decisions = (env.frames_per_run - 1) // env.frames_per_decision  # the full decisions of a run
+    if n_transitions % decisions:
+        raise ValueError(f"n_transitions={n_transitions} must be a multiple of the {decisions} decisions of a run")
+    runs = n_transitions // decisions
     batch = dt.TrafficBatch(env, dt.run_keys(seed, runs))
     states, actions, rewards, next_states = [], [], [], []
     obs = batch.observe()
-    for _ in range(DECISIONS_PER_EPISODE):
+    for _ in range(decisions):
         action = np.asarray(policy(obs))
         next_obs, reward = batch.decide(action)
         states.append(obs), actions.append(action), rewards.append(reward), next_states.append(next_obs)
         obs = next_obs
 
     def stack(rows: list[np.ndarray]) -> np.ndarray:  # run-major order: each run's decisions in a row
-        return np.stack(rows, axis=1).reshape(runs * DECISIONS_PER_EPISODE, *rows[0].shape[1:])
+        return np.stack(rows, axis=1).reshape(runs * decisions, *rows[0].shape[1:])
 
     return Transitions(stack(states), stack(actions), stack(rewards), stack(next_states),
-                       np.zeros(runs * DECISIONS_PER_EPISODE, dtype=bool))
+                       np.zeros(runs * decisions, dtype=bool))
 
 
 # --- baselines ----------------------------------------------------------------------------------------
 
 
 def baseline_policy(name: str, env: dt.DeepTrafficConfig, seed: int) -> dt.Policy:
+    """A baseline of spec sec. 4.5 by name (:data:`BASELINES`)."""
     if name == "gap-seeking":
         return dt.gap_seeking_policy(env)
     return dt.fixed_policy(name, seed=seed)
@@ -189,12 +193,21 @@ class FQICurve:
     within_bounds: np.ndarray
     fit_seconds: np.ndarray
     best_iteration: int  # 1-based
-    best_runs_mph: np.ndarray
+    best_runs_mph: np.ndarray  # on the evaluation runs that chose it
+    best_heldout_runs_mph: np.ndarray  # on other runs (HELDOUT_SEED): an unbiased score
     final_runs_mph: np.ndarray
 
     @property
     def iterations(self) -> np.ndarray:
         return np.arange(1, len(self.mean) + 1)
+
+
+def _regressors(config: ProtocolConfig, seed: int):
+    """The protocol's regressor at each FQI iteration. One thread: a forest's threaded predict sums its
+    trees in a varying order, and the rounding differences flip near-ties of the max in the targets, so
+    runs would not repeat exactly."""
+    return fqi_regressors(config.regressor, n_estimators=config.n_trees, min_samples_split=config.min_samples_split,
+                          random_state=seed, n_jobs=1)
 
 
 def _fqi_curve(batch: Transitions, config: ProtocolConfig, seed: int, desc: str) -> tuple[FQICurve, QFunction]:
@@ -213,17 +226,14 @@ def _fqi_curve(batch: Transitions, config: ProtocolConfig, seed: int, desc: str)
         policy = GreedyQ(q_function)  # each iterate is a new regressor, so this one stays as it is
         evaluations.append(pool.submit(lambda: (policy, dt.evaluate(policy, config.env, runs=config.eval_runs).runs_mph)))
 
-    def regressor(n: int):
-        # one thread: a forest's threaded predict sums its trees in a varying order, and the rounding
-        # differences flip near-ties of the max in the targets, so runs would not repeat exactly
-        return make_regressor(config.regressor, n_estimators=config.n_trees, min_samples_split=config.min_samples_split,
-                              random_state=seed + n, n_jobs=1)
-
     with pool:
-        result = fitted_q_iteration(batch, regressor, n_actions=len(dt.ACTIONS), gamma=config.gamma,
+        result = fitted_q_iteration(batch, _regressors(config, seed), n_actions=len(dt.ACTIONS), gamma=config.gamma,
                                     n_iterations=config.fqi_iterations, callback=evaluate, progress_desc=desc)
         policies, per_run = zip(*(future.result() for future in evaluations))
     best = int(np.argmax([r.mean() for r in per_run]))  # the first of equal means
+    # the best iterate is chosen on the evaluation runs, so its score there is biased upwards:
+    # score it again on runs it was not chosen on
+    heldout = dt.evaluate(policies[best], config.env, runs=config.eval_runs, seed=HELDOUT_SEED).runs_mph
     runs = np.array(per_run)
     low, high = zip(*(mean_ci(r)[1:] for r in runs)) if len(runs[0]) > 1 else (runs.mean(1), runs.mean(1))
     iterations: list[FQIIteration] = result.iterations
@@ -236,7 +246,7 @@ def _fqi_curve(batch: Transitions, config: ProtocolConfig, seed: int, desc: str)
         upper_bound=np.array([it.upper_bound for it in iterations]), abs_bound=iterations[0].abs_bound,
         within_bounds=np.array([it.within_abs_bound and it.within_sharp_bounds for it in iterations]),
         fit_seconds=np.array([it.fit_seconds for it in iterations]),
-        best_iteration=best + 1, best_runs_mph=runs[best], final_runs_mph=runs[-1],
+        best_iteration=best + 1, best_runs_mph=runs[best], best_heldout_runs_mph=heldout, final_runs_mph=runs[-1],
     )
     return curve, policies[best].q_function
 
@@ -271,6 +281,8 @@ def fqi_experiment(profile: str | None = None) -> FQIExperiment:
 
 @dataclass(frozen=True)
 class Fig55:
+    """The data of thesis 002 Fig 5.5: the FQI experiment, and the levels drawn beside it."""
+
     experiment: FQIExperiment
     baselines: dict[str, np.ndarray]
     dqn_mean: float
@@ -279,18 +291,21 @@ class Fig55:
 @register_figure("highway/fig-5.5", title="FQI with extra-trees: mean speed over iterations, batches R and E",
                  notebook=NOTEBOOK_FQI, plot=plotting.plot_fqi_iterations)
 def fig_5_5(profile: str | None = None) -> Fig55:
+    """Fig 5.5 (a, b): FQI over iterations on both batches, with do-nothing, random and DT-DQN."""
     return Fig55(fqi_experiment(profile), baselines(profile), float(dqn_experiment(profile).final_runs_mph.mean()))
 
 
 @register_figure("highway/fig-5.6", title="Reward distributions of batch R and batch E",
                  notebook=NOTEBOOK_FQI, plot=plotting.plot_batch_rewards)
 def fig_5_6(profile: str | None = None) -> FQIExperiment:
+    """Fig 5.6 (a, b): the reward distributions of batches R and E."""
     return fqi_experiment(profile)
 
 
 @register_figure("highway/fqi-bound", title="FQI iterates against the bound of eq. 3.5, and their successive gaps",
                  notebook=NOTEBOOK_FQI, plot=plotting.plot_fqi_bound)
 def fqi_bound(profile: str | None = None) -> FQIExperiment:
+    """Eq. 3.5 at every iterate of the FQI experiment, and the successive gaps."""
     return fqi_experiment(profile)
 
 
@@ -340,6 +355,7 @@ class DQNRunConfig:
 
 
 def dqn_config(profile: str | None = None) -> DQNRunConfig:
+    """DT-DQN (spec sec. 4.6) with the profile's number of transitions; burn-in and memory shrink with it."""
     b = budget("highway", profile)
     steps = b["dqn_steps"]
     agent = replace(dqn_lib.DT_DQN, total_steps=steps, burnin=min(dqn_lib.DT_DQN.burnin, steps // 10),
@@ -350,12 +366,15 @@ def dqn_config(profile: str | None = None) -> DQNRunConfig:
 
 @dataclass(frozen=True)
 class DQNRun:
+    """One DT-DQN training run (thesis 002 Algorithm 6): its evaluation curve and its final policy."""
+
     config: DQNRunConfig
     seed: int
     steps: np.ndarray  # transitions at each evaluation
     mean: np.ndarray  # mean speed (mph) of the greedy policy over eval_runs runs
     sd: np.ndarray
     final_runs_mph: np.ndarray  # the final policy over final_eval_runs runs
+    behaviour_mph: np.ndarray  # mean speed of each training episode (epsilon-greedy), in order
     layers: list[dict]  # the network, for Fig 5.3
     wall_time_s: float
 
@@ -368,17 +387,15 @@ def dqn_run(config: DQNRunConfig, seed: int) -> DQNRun:
         result = dt.evaluate(policy, eval_env, runs=config.eval_runs)
         return result.mean, result.sd
 
-    envs = dt.DeepTrafficVectorEnv(config.n_envs, **_settings(config.env))
+    envs = dt.DeepTrafficVectorEnv(config.n_envs, **asdict(config.env))
     result = dqn_lib.train_dqn(envs, config.dqn, seed=seed, eval_fn=evaluate, eval_every=config.eval_every,
                                progress_desc="DT-DQN")
     final = dt.evaluate(dqn_lib.greedy_policy(result.network), eval_env, runs=config.final_eval_runs)
     steps, values = zip(*result.eval_curve)
+    per_decision = result.episode_returns / result.episode_lengths  # in the training reward's units
+    behaviour = (per_decision + 3.0) / 0.075 if config.env.reward == "deeptraffic" else per_decision
     return DQNRun(config, seed, np.array(steps), np.array([v[0] for v in values]), np.array([v[1] for v in values]),
-                  final.runs_mph, dqn_lib.layer_table(result.network), result.wall_time_s)
-
-
-def _settings(env: dt.DeepTrafficConfig) -> dict:
-    return asdict(env)
+                  final.runs_mph, behaviour, dqn_lib.layer_table(result.network), result.wall_time_s)
 
 
 @dataclass(frozen=True)
@@ -454,7 +471,7 @@ def sb3_run(config: SB3Config, seed: int) -> np.ndarray:
     from thesis_lib.envs.deeptraffic_sb3 import DeepTrafficSB3VecEnv
 
     torch.set_num_threads(1)
-    envs = DeepTrafficSB3VecEnv(config.n_envs, seed=seed, **_settings(config.env))
+    envs = DeepTrafficSB3VecEnv(config.n_envs, seed=seed, **asdict(config.env))
     model = DQN("MlpPolicy", envs, gamma=config.gamma, train_freq=1, gradient_steps=config.gradient_steps,
                 learning_starts=1_000, buffer_size=min(100_000, config.total_steps), seed=seed, device="cpu",
                 target_update_interval=max(config.total_steps // 50, 100), verbose=0)
@@ -467,11 +484,13 @@ def sb3_run(config: SB3Config, seed: int) -> np.ndarray:
 
 
 def sb3_config(profile: str | None = None) -> SB3Config:
+    """The SB3 reference with DT-DQN's transitions and the main evaluation's runs."""
     b = budget("highway", profile)
     return SB3Config(total_steps=b["dqn_steps"], eval_runs=b["eval_runs"])
 
 
 def sb3_reference(profile: str | None = None) -> np.ndarray:
+    """Per-run mph of stable-baselines3's DQN after the profile's budget (cached)."""
     return run_jobs(sb3_run, [(sb3_config(profile), BASE_SEED)], desc="SB3 DQN")[0]
 
 
@@ -481,12 +500,8 @@ def sb3_reference(profile: str | None = None) -> np.ndarray:
 def fqi_final_run(config: ProtocolConfig, seed: int) -> np.ndarray:
     """FQI on a random batch of ``config.batch_transitions``: per-run mph of the last iterate."""
     batch = collect_batch(dt.fixed_policy("random", seed=seed), config.env, config.batch_transitions, seed)
-    result = fitted_q_iteration(
-        batch,
-        lambda n: make_regressor(config.regressor, n_estimators=config.n_trees,
-                                 min_samples_split=config.min_samples_split, random_state=seed + n, n_jobs=1),
-        n_actions=len(dt.ACTIONS), gamma=config.gamma, n_iterations=config.fqi_iterations,
-    )
+    result = fitted_q_iteration(batch, _regressors(config, seed), n_actions=len(dt.ACTIONS), gamma=config.gamma,
+                                n_iterations=config.fqi_iterations)
     return dt.evaluate(GreedyQ(result.q_function), config.env, runs=config.eval_runs).runs_mph
 
 
@@ -544,6 +559,7 @@ class TreeFamilyRun:
     within_bounds: np.ndarray
     runs_mph: np.ndarray  # the last iterate's greedy policy
     kernel_row_sum_error: float  # max |sum_i k(x_i, z) - 1| over query points (eq. 3.3)
+    kernel_prediction_error: float  # max |sum_i k(x_i, z) y_i - prediction(z)| (eq. 3.2)
     fit_seconds: float
 
 
@@ -551,26 +567,21 @@ def tree_family_run(config: TreeFamilyConfig, seed: int) -> TreeFamilyRun:
     """FQI with one regressor family on a small random batch; convergence, kernel and final policy."""
     p = config.protocol
     batch = collect_batch(dt.fixed_policy("random", seed=seed), p.env, p.batch_transitions, seed)
-    convergent = CONVERGENT[config.family]
-    shared = make_regressor(config.family, n_estimators=p.n_trees, min_samples_split=p.min_samples_split,
-                            random_state=seed, n_jobs=1)
-
-    def regressor(n: int):  # the convergent families keep one structure, the others re-grow each time
-        if convergent:
-            return shared
-        return make_regressor(config.family, n_estimators=p.n_trees, min_samples_split=p.min_samples_split,
-                              random_state=seed + n, n_jobs=1)
-
-    result = fitted_q_iteration(batch, regressor, n_actions=len(dt.ACTIONS), gamma=p.gamma,
-                                n_iterations=p.fqi_iterations)
+    result = fitted_q_iteration(batch, _regressors(replace(p, regressor=config.family), seed),
+                                n_actions=len(dt.ACTIONS), gamma=p.gamma, n_iterations=p.fqi_iterations)
+    # eq. 3.3-3.4 on a fresh fit of the family to the rewards: the kernel's rows sum to one and its
+    # weights reproduce the regressor's predictions
     inputs = np.column_stack([batch.states, batch.actions])
     queries = np.column_stack([batch.next_states[:200], np.zeros(min(200, len(batch)))])
-    kernel = ensemble_kernel(result.q_function.regressor, inputs, queries)
+    probe = make_regressor(config.family, n_estimators=p.n_trees, min_samples_split=p.min_samples_split,
+                           random_state=seed, n_jobs=1).fit(inputs, batch.rewards)
+    kernel = ensemble_kernel(probe, inputs, queries)
     runs_mph = dt.evaluate(GreedyQ(result.q_function), p.env, runs=p.eval_runs).runs_mph
     return TreeFamilyRun(
         family=config.family, sup_diff=np.array([it.sup_diff for it in result.iterations]),
         within_bounds=np.array([it.within_abs_bound and it.within_sharp_bounds for it in result.iterations]),
         runs_mph=runs_mph, kernel_row_sum_error=float(np.abs(np.asarray(kernel.sum(axis=1)).ravel() - 1).max()),
+        kernel_prediction_error=float(np.abs(kernel @ batch.rewards - probe.predict(queries)).max()),
         fit_seconds=float(sum(it.fit_seconds for it in result.iterations)),
     )
 
@@ -733,13 +744,9 @@ def reward_identity_run(config: ProtocolConfig, seed: int) -> RewardIdentity:
     for family in ("kd-tree", "extra-trees"):
         policies = []
         for batch in (mph_batch, game_batch):
-            shared = make_regressor(family, n_estimators=config.n_trees, min_samples_split=config.min_samples_split,
-                                    random_state=seed, n_jobs=1)
-            result = fitted_q_iteration(
-                batch, lambda n: shared if CONVERGENT[family] else make_regressor(
-                    family, n_estimators=config.n_trees, min_samples_split=config.min_samples_split,
-                    random_state=seed + n, n_jobs=1),
-                n_actions=len(dt.ACTIONS), gamma=config.gamma, n_iterations=config.fqi_iterations)
+            result = fitted_q_iteration(batch, _regressors(replace(config, regressor=family), seed),
+                                        n_actions=len(dt.ACTIONS), gamma=config.gamma,
+                                        n_iterations=config.fqi_iterations)
             policies.append(GreedyQ(result.q_function))
         agreement[family] = float(np.mean(policies[0](mph_batch.states) == policies[1](mph_batch.states)))
         if family == "extra-trees":
@@ -788,11 +795,17 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     trees = tree_families(profile)
     fvi = fvi_check(profile)
     noop, random_ = base["noop"], base["random"]
-    r_best = fqi.random.best_runs_mph
-    e_best, e_final, r_final = fqi.egreedy.best_runs_mph, fqi.egreedy.final_runs_mph, fqi.random.final_runs_mph
-    dqn_at = dict(zip(eff.dqn.steps.tolist(), eff.dqn.curves.mean(axis=0).tolist()))
-    paired = [(int(n), float(f.mean()), dqn_at[min(dqn_at, key=lambda s: abs(s - n))])
-              for n, f in zip(eff.fqi_transitions, eff.fqi_means)]
+    # best iterates are scored on held-out runs (they were selected on the evaluation runs)
+    r_best = fqi.random.best_heldout_runs_mph
+    e_best, e_final, r_final = fqi.egreedy.best_heldout_runs_mph, fqi.egreedy.final_runs_mph, fqi.random.final_runs_mph
+    dqn_curve = eff.dqn.curves.mean(axis=0)
+
+    def dqn_with_at_least(n: int) -> tuple[int, float]:  # DQN gets at least FQI's experience
+        i = min(int(np.searchsorted(eff.dqn.steps, n)), len(eff.dqn.steps) - 1)
+        return int(eff.dqn.steps[i]), float(dqn_curve[i])
+
+    paired = [(int(n), float(f.mean()), *dqn_with_at_least(n)) for n, f in zip(eff.fqi_transitions, eff.fqi_means)]
+    early = np.concatenate([run.behaviour_mph[: max(1, len(run.behaviour_mph) // 5)] for run in dqn.runs])
     ks = scipy_stats.ks_2samp(fqi.rewards_egreedy, fqi.rewards_random)
     identity = reward_identity(profile)
     background_records = {r.id.split("/")[-1]: r for r in background.claims(profile)}
@@ -804,22 +817,27 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
               "samples: its greedy policy beats do-nothing by 5 mph or more (criterion REC)",
               source="thesis 002 abstract, ch. 1", thesis_value=None,
               measured=(float(r_best.mean()), float(noop.mean()), float(random_.mean())),
-              predicate=lambda m: m[0] - m[1] >= 5.0,
-              fmt=lambda m: f"FQI (batch R, best iterate) {m[0]:.1f} mph; do-nothing {m[1]:.1f}; random {m[2]:.1f}"),
+              predicate=lambda m: m[0] - m[1] >= 5.0 and m[0] > m[2],
+              fmt=lambda m: f"FQI (batch R, best iterate, held-out runs) {m[0]:.1f} mph; do-nothing {m[1]:.1f}; "
+              f"random (the behaviour policy) {m[2]:.1f}"),
         judge(id="C2", statement="Batch RL needs less experience than online RL: at equal numbers of transitions "
               "FQI drives at least as fast as DQN", source="thesis 002 ch. 1",
-              measured=paired, predicate=lambda m: fraction_verdict(float(np.mean([f >= d for _, f, d in m]))),
-              fmt=lambda m: "; ".join(f"{n:,} transitions: FQI {f:.1f} vs DQN {d:.1f} mph" for n, f, d in m)),
-        judge(id="C3", statement="Early online learning is nearly random: DQN's first evaluations are at about "
-              "the random policy's level or below", source="thesis 002 ch. 1",
-              measured=(float(dqn.curves[:, 0].mean()), float(random_.mean())), predicate=lambda m: m[0] <= m[1] + 2.0,
-              fmt=lambda m: f"DQN at 0 transitions {m[0]:.1f} mph; random policy {m[1]:.1f} mph"),
+              measured=paired, predicate=lambda m: fraction_verdict(float(np.mean([f >= d for _, f, _, d in m]))),
+              fmt=lambda m: "; ".join(f"FQI {f:.1f} mph from {n:,} transitions vs DQN {d:.1f} after {k:,}"
+                                      for n, f, k, d in m)),
+        judge(id="C3", statement="Early online learning is nearly random: during the first fifth of its training, "
+              "DQN drives within 3 mph of the random policy", source="thesis 002 ch. 1",
+              measured=(float(early.mean()), float(random_.mean()), float(dqn.curves[:, 0].mean())),
+              predicate=lambda m: abs(m[0] - m[1]) <= 3.0,
+              fmt=lambda m: f"DQN's behaviour over its first fifth of episodes {m[0]:.1f} mph; random policy "
+              f"{m[1]:.1f} mph (untrained greedy network: {m[2]:.1f})"),
         judge(id="C4", statement="FQI on batch E (epsilon-greedy around the recovered policy) reaches a higher "
               "mean speed than FQI on batch R (inferred from Fig 5.5)", source="thesis 002 Fig 5.5",
               measured=(float(e_best.mean()), float(r_best.mean()), float(e_final.mean()), float(r_final.mean())),
               predicate=lambda m: Verdict.CONFIRMED if m[0] > m[1] and m[2] > m[3]
               else (Verdict.PARTLY if m[0] > m[1] or m[2] > m[3] else Verdict.REFUTED),
-              fmt=lambda m: f"best iterate: E {m[0]:.1f} vs R {m[1]:.1f} mph; last: E {m[2]:.1f} vs R {m[3]:.1f}"),
+              fmt=lambda m: f"best iterate (held-out runs): E {m[0]:.1f} vs R {m[1]:.1f} mph; "
+              f"last: E {m[2]:.1f} vs R {m[3]:.1f}"),
         judge(id="C5", statement="Batch E's reward distribution lies to the right of batch R's (KS p < 0.01, "
               "higher mean)", source="thesis 002 Fig 5.6",
               measured=(float(fqi.rewards_egreedy.mean()), float(fqi.rewards_random.mean()), float(ks.pvalue)),
@@ -828,9 +846,11 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         judge(id="C6", statement="Every FQI iterate with extra-trees stays within the bound of eq. 3.5, "
               "B_r/(1-gamma), and its sharper (1-gamma^n) form", source="thesis 002 eq. 3.5",
               measured=(bool(fqi.random.within_bounds.all() and fqi.egreedy.within_bounds.all()),
-                        float(max(fqi.random.q_max.max(), fqi.egreedy.q_max.max())), fqi.random.abs_bound),
-              predicate=lambda m: m[0],
-              fmt=lambda m: f"all iterates within: {m[0]}; largest Q {m[1]:.1f} against B_r/(1-gamma) = {m[2]:.1f}"),
+                        float(max(fqi.random.q_max.max(), fqi.egreedy.q_max.max())), fqi.random.abs_bound,
+                        bool(all(t.within_bounds.all() for t in trees.values()))),
+              predicate=lambda m: m[0] and m[3],
+              fmt=lambda m: f"all extra-trees iterates within: {m[0]}; largest Q {m[1]:.1f} against B_r/(1-gamma) = "
+              f"{m[2]:.1f}; every tree family within: {m[3]}"),
         judge(id="C7", statement="With a fixed kernel (kd-tree, frozen totally randomized trees) the FQI iterates "
               "converge geometrically (rate gamma); extra-trees are not guaranteed to, yet reach a policy at "
               "least as good as totally randomized trees", source="thesis 002 sec. 3.3; Ernst et al. 2005",
@@ -849,9 +869,13 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
               f"{len(fvi.counterexample_ls) - 1} sweeps from w = 1: least squares |w| = {m[1]:.2e}, "
               f"averager |V| = {m[2]:.2e}"),
         *[replace(background_records[c], id=c) for c in ("C9", "C10", "C11")],
-        judge(id="C12", statement="Tree and ensemble kernels (eq. 3.3-3.4) sum to 1 at every query point",
-              source="thesis 002 eq. 3.3-3.4", measured=max(t.kernel_row_sum_error for t in trees.values()),
-              predicate=lambda m: m <= 1e-9, fmt=lambda m: f"max |row sum - 1| = {m:.1e} over the five families"),
+        judge(id="C12", statement="Tree and ensemble kernels (eq. 3.3-3.4) sum to 1 at every query point, and "
+              "their weights reproduce the regressor's predictions (eq. 3.2)", source="thesis 002 eq. 3.2-3.4",
+              measured=(max(t.kernel_row_sum_error for t in trees.values()),
+                        max(t.kernel_prediction_error for t in trees.values())),
+              predicate=lambda m: m[0] <= 1e-9 and m[1] <= 1e-6,
+              fmt=lambda m: f"max |row sum - 1| = {m[0]:.1e}, max |K y - prediction| = {m[1]:.1e} mph over the "
+              "five families"),
         judge(id="C13", statement="Headline: FQI with extra-trees on batch E reaches X mph, DQN Y mph (500-run "
               "mean); the thesis's X and Y are missing from the source", source="thesis 002 sec. 5.2",
               thesis_value="n/a (missing from source)",

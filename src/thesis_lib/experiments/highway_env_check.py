@@ -5,7 +5,7 @@ with other semantics: IDM traffic, vehicles that can collide (there is no safety
 the episode. Running the same two learners there shows which conclusions depend on the game.
 
 The set-up mirrors DeepTraffic (spec sec. 3.4, track B; every value REC): an ego-centred occupancy grid of
-the three lanes (presence and relative speed of the cars, 80 m ahead and 20 m behind in 5 m cells) plus
+the three lanes (presence and relative speed of the cars, 60 m ahead and 20 m behind in 5 m cells) plus
 the ego's speed and lane; decisions at 2 Hz (DeepTraffic decides every 0.45 s); the reward is the forward
 speed in mph. A crash is terminal, and the score of an episode is its mean speed with the steps after a
 crash counted as 0 mph, so crashing costs what it would cost a driver; the crash rate is reported apart.
@@ -22,7 +22,7 @@ import numpy as np
 from thesis_lib import plotting_highway as plotting
 from thesis_lib.algorithms import dqn as dqn_lib
 from thesis_lib.algorithms.fqi import Transitions, fitted_q_iteration
-from thesis_lib.algorithms.trees import make_regressor
+from thesis_lib.algorithms.trees import fqi_regressors
 from thesis_lib.envs.deeptraffic import NOOP
 from thesis_lib.experiments.highway import GreedyQ, baselines, dqn_experiment, fqi_experiment
 from thesis_lib.profiles import budget
@@ -170,11 +170,10 @@ def cross_check_run(job: Job, seed: int) -> dict[str, PolicyScore]:
         return {"idle": score(lambda obs: np.full(len(obs), IDLE)), "random": score(_UniformRandom(seed))}
     if job.learner == "fqi":
         batch = collect_random(config, seed)
-        result = fitted_q_iteration(
-            batch, lambda n: make_regressor("extra-trees", n_estimators=config.n_trees,
-                                            min_samples_split=config.min_samples_split, random_state=seed + n,
-                                            n_jobs=1),
-            n_actions=5, gamma=config.gamma, n_iterations=config.fqi_iterations)
+        regressors = fqi_regressors("extra-trees", n_estimators=config.n_trees,
+                                    min_samples_split=config.min_samples_split, random_state=seed)
+        result = fitted_q_iteration(batch, regressors, n_actions=5, gamma=config.gamma,
+                                    n_iterations=config.fqi_iterations)
         return {"FQI": score(GreedyQ(result.q_function))}
     agent = replace(dqn_lib.DQN_TGT, total_steps=config.dqn_steps, gamma=config.gamma,
                     burnin=config.dqn_steps // 5, start_learn_threshold=min(1_000, config.dqn_steps // 5),
