@@ -732,6 +732,7 @@ class RewardIdentity:
 
     max_gap: float  # max |r_game - (0.075 mph - 3)|
     agreement: dict[str, float]  # per tree family: share of (batch state) greedy actions that agree
+    agreement_untied: dict[str, float]  # the same, over states whose two best actions differ (mph model)
     mph: dict[str, tuple[float, float]]  # extra-trees: mean speed of the policies learned from each reward
 
 
@@ -740,7 +741,7 @@ def reward_identity_run(config: ProtocolConfig, seed: int) -> RewardIdentity:
     game_env = replace(config.env, reward="deeptraffic")
     game_batch = collect_batch(dt.fixed_policy("random", seed=seed), game_env, config.batch_transitions, seed)
     gap = float(np.abs(game_batch.rewards - (0.075 * mph_batch.rewards - 3.0)).max())
-    agreement, speeds = {}, {}
+    agreement, untied, speeds = {}, {}, {}
     for family in ("kd-tree", "extra-trees"):
         policies = []
         for batch in (mph_batch, game_batch):
@@ -748,10 +749,14 @@ def reward_identity_run(config: ProtocolConfig, seed: int) -> RewardIdentity:
                                         n_actions=len(dt.ACTIONS), gamma=config.gamma,
                                         n_iterations=config.fqi_iterations)
             policies.append(GreedyQ(result.q_function))
-        agreement[family] = float(np.mean(policies[0](mph_batch.states) == policies[1](mph_batch.states)))
+        same = policies[0](mph_batch.states) == policies[1](mph_batch.states)
+        # where two actions have exactly equal values, rounding decides which the greedy policy takes
+        top_two = np.sort(policies[0].q_function.values(mph_batch.states), axis=1)[:, -2:]
+        clear = top_two[:, 1] - top_two[:, 0] > 1e-6
+        agreement[family], untied[family] = float(same.mean()), float(same[clear].mean())
         if family == "extra-trees":
             speeds[family] = tuple(dt.evaluate(policy, config.env, runs=config.eval_runs).mean for policy in policies)
-    return RewardIdentity(gap, agreement, speeds)
+    return RewardIdentity(gap, agreement, untied, speeds)
 
 
 def reward_identity(profile: str | None = None) -> RewardIdentity:
@@ -900,10 +905,11 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
               "and on mph coincide (same seeds)", source="DeepTraffic (EXT), spec sec. 3.2",
               measured=identity,
               predicate=lambda m: Verdict.REFUTED if m.max_gap > 1e-9 else (
-                  Verdict.CONFIRMED if min(m.agreement.values()) == 1.0
-                  else Verdict.PARTLY if m.agreement["kd-tree"] == 1.0 else Verdict.REFUTED),
+                  Verdict.CONFIRMED if min(m.agreement_untied.values()) == 1.0
+                  else Verdict.PARTLY if m.agreement_untied["kd-tree"] == 1.0 else Verdict.REFUTED),
               fmt=lambda m: f"max reward gap {m.max_gap:.1e}; greedy actions agree on "
-              + ", ".join(f"{100 * v:.1f}% ({k})" for k, v in m.agreement.items())
+              + ", ".join(f"{100 * m.agreement[k]:.1f}% ({k}; {100 * v:.1f}% where the best action is not tied)"
+                          for k, v in m.agreement_untied.items())
               + " of batch states; extra-trees policies {:.1f} vs {:.1f} mph".format(*m.mph["extra-trees"])),
     ]
     return records
