@@ -185,6 +185,19 @@ def test_encodings_agree_with_the_raw_window() -> None:
     assert ((compact[:, :lanes] >= 0) & (compact[:, :lanes] <= batch.config.patches_ahead)).all()
 
 
+@pytest.mark.parametrize("engine", dt.ENGINES)
+def test_the_ego_sees_itself_at_its_own_speed(engine: str) -> None:
+    """In the relative encoding the ego's own cells read 0 (its speed minus its speed), in either engine,
+    although engine 1.x stamps the ego with ten times its speed in the game's grid."""
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(engine=engine, observation="relative"), dt.run_keys(2, 8))
+    for _ in range(5):
+        batch.decide(dt.NOOP)
+    cells = batch.observe()[:, :-4].reshape(8, batch.config.window_rows, batch.config.window_lanes)
+    own = batch._ego_cells()
+    assert own.sum(axis=(1, 2)).min() >= 4
+    np.testing.assert_allclose(cells[own], 0.0, atol=1e-4)
+
+
 def test_game_numbers_are_reproduced_statistically() -> None:
     """C14 at CI size (50 runs): do-nothing about 51.6 mph, always-decelerate about 44.5, accelerate = noop."""
     config = dt.DeepTrafficConfig(**GAME_SETTINGS)

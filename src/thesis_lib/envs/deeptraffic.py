@@ -25,7 +25,7 @@ import argparse
 import json
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import gymnasium as gym
 import numpy as np
@@ -562,13 +562,37 @@ class TrafficBatch:
             axis=1,
         )
 
-    def observe(self) -> np.ndarray:
-        """The ego's observation in every road, shape (B, obs_dim), float32."""
-        return encode(self.window(), self.ego_features(), self.config).astype(np.float32)
+    def observe(self, observation: str | None = None) -> np.ndarray:
+        """The ego's observation in every road, shape (B, obs_dim), float32.
+
+        ``observation`` overrides the config's encoding (e.g. to draw the relative grid of a road
+        that the learner sees through another encoding).
+        """
+        config = self.config if observation is None else replace(self.config, observation=observation)
+        window = self.window()
+        if config.engine == "1.x" and config.observation != "grid":
+            window = np.where(self._ego_cells(), window / 10.0, window)  # undo the ego's own 10x stamp
+        return encode(window, self.ego_features(), config).astype(np.float32)
+
+    def _ego_cells(self) -> np.ndarray:
+        """Which cells of the cut-out (B, patches, lanes) the ego's own footprint covers."""
+        cfg = self.config
+        lanes, rows = self._footprint()
+        columns = lanes[:, EGO] - self.lane[:, EGO, None] + cfg.lanes_side  # (B, 3)
+        patches = rows[:, EGO] - np.floor(self.y[:, EGO, None] / PATCH_PX).astype(np.int64) + cfg.patches_ahead
+        mask = np.zeros((self.n_runs, cfg.window_rows, cfg.window_lanes), dtype=bool)
+        runs = np.broadcast_to(self._rows[:, None, None], (self.n_runs, 4, 3))
+        p, g = np.broadcast_to(patches[:, :, None], runs.shape), np.broadcast_to(columns[:, None, :], runs.shape)
+        inside = (p >= 0) & (p < cfg.window_rows) & (g >= 0) & (g < cfg.window_lanes)
+        mask[runs[inside], p[inside], g[inside]] = True
+        return mask
 
 
 def encode(window: np.ndarray, ego: np.ndarray, config: DeepTrafficConfig) -> np.ndarray:
     """Encode raw cut-outs (B, patches, lanes) and ego features (B, 4) as ``config.observation``.
+
+    For the ``relative`` and ``compact`` encodings every car cell must hold that car's ``c a``
+    (engine 1.x stamps the ego with ten times its own: :meth:`TrafficBatch.observe` undoes that).
 
     Kept apart from the simulator so that a batch stored with its raw windows can be re-encoded
     without simulating again (spec sec. 4.3). Off-road lanes are known from the ego's lane, so a
@@ -582,8 +606,6 @@ def encode(window: np.ndarray, ego: np.ndarray, config: DeepTrafficConfig) -> np
     lanes = ego_lane + np.arange(-config.lanes_side, config.lanes_side + 1)[None, :]
     off_road = np.broadcast_to(((lanes < 0) | (lanes >= N_LANES))[:, None, :], window.shape)
     occupied = (window != empty) & ~off_road
-    if config.engine == "1.x":
-        window = np.where(window > 4.0, window / 10.0, window)  # the ego's own 10x stamp
     car_mph = MPH_PER_PX_FRAME * window
     if config.observation == "relative":
         cells = np.where(occupied, car_mph - ego_mph[:, :, None], MAX_MPH - ego_mph[:, :, None])

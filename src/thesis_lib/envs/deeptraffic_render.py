@@ -132,10 +132,8 @@ def render_relative_grid(batch: TrafficBatch, run: int = 0, *, cell_px: int = 12
     """
     from dataclasses import replace
 
-    from thesis_lib.envs.deeptraffic import encode
-
     cfg = replace(batch.config, observation="relative")
-    obs = encode(batch.window()[run : run + 1], batch.ego_features()[run : run + 1], cfg)[0]
+    obs = batch.observe("relative")[run]
     cells = obs[: cfg.window_lanes * cfg.window_rows].reshape(cfg.window_rows, cfg.window_lanes)
     t = np.clip(cells / MAX_MPH, -1.0, 1.0)[..., None]
     white, red, blue = np.array([250.0, 250.0, 250.0]), np.array([200.0, 40.0, 40.0]), np.array([40.0, 70.0, 200.0])
