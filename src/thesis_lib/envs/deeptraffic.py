@@ -138,9 +138,9 @@ class DeepTrafficConfig:
         return 5 * self.window_lanes + 4
 
     @property
-    def decisions_per_run(self) -> int:
-        """Decision frames 0, F, 2F, ... below ``frames_per_run`` (67 for 2000 frames)."""
-        return -(-self.frames_per_run // self.frames_per_decision)
+    def full_decisions(self) -> int:
+        """Decisions whose whole interval fits in a run: an episode's steps (66 for 2000 frames of 30)."""
+        return (self.frames_per_run - 1) // self.frames_per_decision
 
 
 def _check_choice(name: str, value: object, allowed: Sequence[object]) -> None:
@@ -798,8 +798,7 @@ class DeepTrafficEnv(gym.Env):
         if not self.action_space.contains(action):
             raise ValueError(f"action {action!r} is not in {self.action_space}")
         obs, reward = self._batch.decide(int(action))
-        frames_left = self.config.frames_per_run - 1 - self._batch.frame
-        truncated = frames_left < self.config.frames_per_decision
+        truncated = self._batch.frame >= self.config.full_decisions * self.config.frames_per_decision
         return obs[0], float(reward[0]), False, truncated, self._info()
 
     def _info(self) -> dict:
@@ -864,7 +863,7 @@ class DeepTrafficVectorEnv(gym.vector.VectorEnv):
         if self._batch is None:
             raise RuntimeError("call reset() before step()")
         obs, reward = self._batch.decide(np.asarray(actions))
-        done = self.config.frames_per_run - 1 - self._batch.frame < self.config.frames_per_decision
+        done = self._batch.frame >= self.config.full_decisions * self.config.frames_per_decision
         truncated = np.full(self.num_envs, done)
         info: dict = {}
         if done:

@@ -43,7 +43,6 @@ NOTEBOOK_DQN = "notebooks/highway/dqn.md"
 NOTEBOOK_FQI = "notebooks/highway/fqi_experiments.md"
 NOTEBOOK_CLAIMS = "notebooks/highway/conclusions.md"
 BASE_SEED = 2020
-DECISIONS_PER_EPISODE = 66  # full 30-frame decisions in a 2000-frame run (spec sec. 3.4)
 HELDOUT_SEED = dt.EVALUATION_SEED + 1  # evaluation runs for re-scoring a selected iterate
 BASELINES = ("noop", "accelerate", "decelerate", "random", "gap-seeking")
 
@@ -77,8 +76,8 @@ class ProtocolConfig:
     eval_runs: int = 500
 
     def __post_init__(self) -> None:
-        if self.batch_transitions % DECISIONS_PER_EPISODE:
-            raise ValueError(f"batch_transitions must be a multiple of {DECISIONS_PER_EPISODE} (whole runs)")
+        if self.batch_transitions % self.env.full_decisions:
+            raise ValueError(f"batch_transitions must be a multiple of {self.env.full_decisions} (whole runs)")
         if not 0.0 <= self.epsilon <= 1.0:
             raise ValueError(f"epsilon={self.epsilon!r} must lie in [0, 1]")
 
@@ -127,7 +126,7 @@ def collect_batch(policy: dt.Policy, env: dt.DeepTrafficConfig, n_transitions: i
     Transitions are never terminal: DeepTraffic has no terminal states, and the end of a run is a
     truncation, so FQI always bootstraps (spec sec. 6 item 13).
     """
-    decisions = (env.frames_per_run - 1) // env.frames_per_decision  # the full decisions of a run
+    decisions = env.full_decisions
     if n_transitions % decisions:
         raise ValueError(f"n_transitions={n_transitions} must be a multiple of the {decisions} decisions of a run")
     runs = n_transitions // decisions
@@ -508,8 +507,8 @@ def fqi_final_run(config: ProtocolConfig, seed: int) -> np.ndarray:
 def size_jobs(profile: str | None = None) -> list[tuple[ProtocolConfig, int]]:
     """FQI on random batches of a quarter and a half of the main batch size (whole runs), one job per seed."""
     main = protocol(profile)
-    sizes = sorted({max(DECISIONS_PER_EPISODE, main.batch_transitions // k // DECISIONS_PER_EPISODE
-                        * DECISIONS_PER_EPISODE) for k in (4, 2)})
+    run = main.env.full_decisions
+    sizes = sorted({max(run, main.batch_transitions // k // run * run) for k in (4, 2)})
     seeds = spawn_seeds(BASE_SEED + 17, budget("highway", profile)["seeds"])
     return [(replace(main, batch_transitions=n), seed) for n in sizes for seed in seeds]
 

@@ -23,7 +23,7 @@ from thesis_lib import plotting_highway as plotting
 from thesis_lib.algorithms import dqn as dqn_lib
 from thesis_lib.algorithms.fqi import Transitions, fitted_q_iteration
 from thesis_lib.algorithms.trees import fqi_regressors
-from thesis_lib.envs.deeptraffic import NOOP
+from thesis_lib.envs.deeptraffic import NOOP, fixed_policy
 from thesis_lib.experiments.highway import GreedyQ, baselines, dqn_experiment, fqi_experiment
 from thesis_lib.profiles import budget
 from thesis_lib.registry import register_figure
@@ -149,14 +149,6 @@ class Job:
     learner: str  # "fqi", "dqn" or "baselines"
 
 
-class _UniformRandom:
-    def __init__(self, seed: int) -> None:
-        self.rng = np.random.default_rng(seed)
-
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        return self.rng.integers(0, 5, size=len(obs))
-
-
 def _scaled(env: gym.Env) -> gym.Env:
     """mph / 20 for the network's loss (DeepTraffic's DQN, too, learns from a reward of order 1)."""
     return gym.wrappers.TransformReward(env, lambda r: r / 20.0)
@@ -167,7 +159,7 @@ def cross_check_run(job: Job, seed: int) -> dict[str, PolicyScore]:
     config = job.config
     score = lambda policy: PolicyScore(*run_episodes(policy, config, episodes=config.episodes, seed=seed + 10_000))
     if job.learner == "baselines":
-        return {"idle": score(lambda obs: np.full(len(obs), IDLE)), "random": score(_UniformRandom(seed))}
+        return {"idle": score(lambda obs: np.full(len(obs), IDLE)), "random": score(fixed_policy("random", seed=seed))}
     if job.learner == "fqi":
         batch = collect_random(config, seed)
         regressors = fqi_regressors("extra-trees", n_estimators=config.n_trees,
