@@ -42,7 +42,7 @@ def test_training_curves_need_runs():
 
 def test_evaluation_is_deterministic_and_scores_every_episode():
     def go_to_target(obs):  # steer towards the target at full speed: a policy with a known behaviour
-        return np.array([[1.0, np.clip(3.0 * obs[0, -1], -1, 1)]], dtype=np.float32)
+        return np.stack([np.ones(len(obs)), np.clip(3.0 * obs[:, -1], -1, 1)], axis=1).astype(np.float32)
 
     env = nav.suite("E0")
     first = nav.evaluate_policy(go_to_target, env, episodes=5, seed=3)

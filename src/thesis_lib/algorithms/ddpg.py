@@ -51,7 +51,7 @@ from __future__ import annotations
 import copy
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
 
@@ -62,6 +62,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from thesis_lib.algorithms.replay import ReplayBuffer
+from thesis_lib.algorithms.rollout import run_episodes
 from thesis_lib.progress import progress
 from thesis_lib.seeding import seed_everything, spawn_seeds
 
@@ -664,28 +665,21 @@ def _outcome(info: dict, terminated: bool) -> str:
     return str(outcome)
 
 
-def evaluate(policy: Policy, env: gym.Env, seeds: list[int]) -> dict[str, float]:
+def evaluate(policy: Policy, env: gym.Env | Sequence[gym.Env], seeds: list[int]) -> dict[str, float]:
     """Play one deterministic episode of ``policy`` per seed (``env.reset(seed=s)``).
 
     ``policy`` maps ``(B, obs_dim)`` to ``(B, 2)`` (see :meth:`DDPGResult.policy`); actions are
-    clipped to ``env.action_space``. Returns the fractions of episodes that ended in a goal
-    (``info["outcome"] == "goal"``), a collision and a time-out (``"timeout"``, or any truncation),
-    the mean return and the mean episode length.
+    clipped to ``env.action_space``. ``env`` may be a list of envs with the same settings: their
+    episodes then run in lockstep, the policy called once per step on all of them
+    (:func:`~thesis_lib.algorithms.rollout.run_episodes`). Returns the fractions of episodes that
+    ended in a goal (``info["outcome"] == "goal"``), a collision and a time-out (``"timeout"``, or
+    any truncation), the mean return and the mean episode length.
     """
-    low, high = env.action_space.low.astype(np.float32), env.action_space.high.astype(np.float32)
-    outcomes, returns, lengths = [], [], []
-    for seed in seeds:
-        obs, _ = env.reset(seed=int(seed))
-        total, steps, done = 0.0, 0, False
-        while not done:
-            action = np.clip(policy(np.asarray(obs, dtype=np.float32)[None])[0], low, high)
-            obs, reward, terminated, truncated, info = env.step(action)
-            total += float(reward)
-            steps += 1
-            done = bool(terminated or truncated)
-        outcomes.append("timeout" if (truncated and not terminated) else _outcome(info, bool(terminated)))
-        returns.append(total)
-        lengths.append(steps)
+    played = run_episodes(policy, env, seeds)
+    outcomes = ["timeout" if (e.truncated and not e.terminated) else _outcome(e.final_info, e.terminated)
+                for e in played]
+    returns = [e.total_reward for e in played]
+    lengths = [e.steps for e in played]
     outcomes_arr = np.array(outcomes)
     return dict(success_rate=float(np.mean(outcomes_arr == "goal")),
                 collision_rate=float(np.mean(outcomes_arr == "collision")),
@@ -705,18 +699,22 @@ def _actor_from_state(net: NetConfig, state: dict[str, np.ndarray]) -> Actor:
 def actor_policy(actor: Actor) -> Policy:
     """The deterministic policy of ``actor`` (eval mode, no gradients) as a numpy batch function
     ``(B, obs_dim)`` -> ``(B, 2)`` float32. It reads the actor's current weights at each call."""
+    norms = [m for m in actor.modules() if isinstance(m, nn.BatchNorm1d)]
 
     def policy(obs: np.ndarray) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float32)
         if obs.ndim != 2:
             raise ValueError(f"obs must be a batch of shape (B, {actor.n_laser + 2}), got shape {obs.shape}")
         was_training = actor.training
-        actor.eval()
+        switch = was_training or any(m.training for m in norms)  # an agent's actor is already in eval mode
+        if switch:
+            actor.eval()
         try:
             with torch.inference_mode():
                 return actor.act(torch.from_numpy(obs)).numpy()
         finally:
-            actor.train(was_training)
+            if switch:
+                actor.train(was_training)
 
     return policy
 
@@ -776,7 +774,7 @@ class DDPGResult:
 _EVAL_KEYS = ("success_rate", "collision_rate", "timeout_rate", "mean_return", "mean_steps")
 
 
-def train(env: gym.Env, config: DDPGConfig, *, seed: int, eval_env: gym.Env | None = None,
+def train(env: gym.Env, config: DDPGConfig, *, seed: int, eval_env: gym.Env | Sequence[gym.Env] | None = None,
           progress_desc: str | None = None) -> DDPGResult:
     """Train the actor and critic on ``env`` by Algorithm 1 (one update per step after the warm-up).
 
@@ -802,7 +800,8 @@ def train(env: gym.Env, config: DDPGConfig, *, seed: int, eval_env: gym.Env | No
         reset. The same seed gives the same logs and weights bit for bit on one machine.
     eval_env
         If given, the deterministic policy is evaluated on it at step 0, every ``eval_every`` steps
-        and at the end, on ``eval_episodes`` episodes with the fixed :func:`eval_seeds`.
+        and at the end, on ``eval_episodes`` episodes with the fixed :func:`eval_seeds`. A list of
+        envs with the same settings plays those episodes in lockstep (:func:`evaluate`).
     progress_desc
         Label of the progress bar (:func:`thesis_lib.progress.progress`).
     """
@@ -811,9 +810,8 @@ def train(env: gym.Env, config: DDPGConfig, *, seed: int, eval_env: gym.Env | No
     if not _is_int(seed):
         raise ValueError(f"seed must be an int, got {seed!r}")
     obs_dim = config.net.obs_dim
-    for name, space in (("env", env), ("eval_env", eval_env)):
-        if space is None:
-            continue
+    eval_envs = [] if eval_env is None else [eval_env] if isinstance(eval_env, gym.Env) else list(eval_env)
+    for name, space in (("env", env), *(("eval_env", e) for e in eval_envs)):
         if not (isinstance(space.action_space, gym.spaces.Box) and space.action_space.shape == (ACTION_DIM,)):
             raise ValueError(f"{name}.action_space must be a Box of shape (2,), got {space.action_space}")
         if not (isinstance(space.observation_space, gym.spaces.Box)
@@ -837,10 +835,10 @@ def train(env: gym.Env, config: DDPGConfig, *, seed: int, eval_env: gym.Env | No
     eval_policy = actor_policy(agent.actor)
 
     def run_evaluation(step: int) -> None:
-        if eval_env is None:
+        if not eval_envs:
             return
         evaluations["step"].append(step)
-        for key, value in evaluate(eval_policy, eval_env, seeds).items():
+        for key, value in evaluate(eval_policy, eval_envs, seeds).items():
             evaluations[key].append(value)
 
     log: dict[str, list] = {key: [] for key in (

@@ -158,6 +158,7 @@ def train_sb3(
         Passed to SB3 (see the module docstring for the defaults' sources).
     """
     from stable_baselines3 import DDPG, TD3
+    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.noise import NormalActionNoise
 
     if algo not in ALGOS:
@@ -187,6 +188,7 @@ def train_sb3(
         policy_kwargs=dict(net_arch=dict(pi=[int(width)] * 2, qf=[int(width)] * 2)),
         seed=int(seed), device="cpu", verbose=0,
     )
+    model.set_logger(Logger(folder=None, output_formats=[]))  # SB3's default makes a /tmp/SB3-* folder per run
     model.learn(total_timesteps=int(total_steps), progress_bar=False)
     result = SB3Result(
         algo=algo, seed=int(seed), width=int(width), total_steps=int(total_steps),

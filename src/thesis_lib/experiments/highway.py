@@ -466,6 +466,7 @@ def sb3_run(config: SB3Config, seed: int) -> np.ndarray:
     """Train SB3's DQN and return the per-run mph of its greedy policy."""
     import torch
     from stable_baselines3 import DQN
+    from stable_baselines3.common.logger import Logger
 
     from thesis_lib.envs.deeptraffic_sb3 import DeepTrafficSB3VecEnv
 
@@ -474,6 +475,7 @@ def sb3_run(config: SB3Config, seed: int) -> np.ndarray:
     model = DQN("MlpPolicy", envs, gamma=config.gamma, train_freq=1, gradient_steps=config.gradient_steps,
                 learning_starts=1_000, buffer_size=min(100_000, config.total_steps), seed=seed, device="cpu",
                 target_update_interval=max(config.total_steps // 50, 100), verbose=0)
+    model.set_logger(Logger(folder=None, output_formats=[]))  # else SB3 makes a /tmp/SB3-* folder per run
     model.learn(total_timesteps=config.total_steps)
 
     def policy(obs: np.ndarray) -> np.ndarray:

@@ -26,6 +26,7 @@ import numpy as np
 
 from thesis_lib import plotting_navigation as plots
 from thesis_lib.algorithms.ddpg import DDPGConfig, DDPGResult, NetConfig, NoiseConfig, train
+from thesis_lib.algorithms.rollout import run_episodes
 from thesis_lib.claims import ClaimRecord, Verdict, judge
 from thesis_lib.envs.navigation import MaplessNavEnv, NavConfig, suite
 from thesis_lib.profiles import budget, current_profile
@@ -106,8 +107,7 @@ def train_run(config: RunConfig, seed: int) -> TrainRun:
     """Train DDPG (Algorithm 1, thesis 001) in the 2-D world of ``config.env`` from ``seed``."""
     start = time.perf_counter()
     env = MaplessNavEnv(config.env)
-    eval_env = MaplessNavEnv(dataclasses.replace(config.env, reset_mode="full"))
-    result = train(env, config.agent, seed=seed, eval_env=eval_env,
+    result = train(env, config.agent, seed=seed, eval_env=lockstep_envs(config.env, config.agent.eval_episodes),
                    progress_desc=f"DDPG {config.label} (seed {seed})")
     return TrainRun(config, seed, result, time.perf_counter() - start)
 
@@ -157,34 +157,42 @@ class Evaluation:
         return self.rate("goal")
 
 
+#: Episodes of an evaluation played side by side, one env each (:mod:`thesis_lib.algorithms.rollout`).
+LANES = 100
+
+
+def lockstep_envs(env_config: NavConfig, episodes: int) -> list[MaplessNavEnv]:
+    """``min(episodes, LANES)`` envs of ``env_config`` with full resets, to evaluate a policy in lockstep."""
+    return [MaplessNavEnv(dataclasses.replace(env_config, reset_mode="full")) for _ in range(min(episodes, LANES))]
+
+
 def evaluate_policy(policy, env_config: NavConfig, *, episodes: int, seed: int) -> Evaluation:
-    """Run ``policy`` (observations ``(1, 18)`` -> actions ``(1, 2)``) on ``episodes`` fixed episodes.
+    """Run ``policy`` (observations ``(B, 18)`` -> actions ``(B, 2)``) on ``episodes`` fixed episodes.
 
     Every episode starts from a full reset with its own seed (spawned from ``seed``), so two policies
-    evaluated with the same ``seed`` meet the same layouts, starts and targets.
+    evaluated with the same ``seed`` meet the same layouts, starts and targets. Up to ``LANES``
+    episodes run in lockstep, the policy called once per step on all of them.
     """
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
-    env = MaplessNavEnv(dataclasses.replace(env_config, reset_mode="full"))
-    rows = []
-    for episode_seed in spawn_seeds(seed, episodes):
-        obs, info = env.reset(seed=episode_seed, options={"mode": "full"})
-        start_distance, total, clearances, unsensed, contact = float(info["d"]), 0.0, [], False, False
-        while True:
-            action = np.asarray(policy(obs[None, :]), dtype=np.float32)[0]
-            obs, reward, terminated, truncated, info = env.step(action)
-            total += float(reward)
-            clearances.append(float(info["min_range"]))
-            unsensed |= bool(info["unsensed_contact"])
-            contact |= bool(info["physical_contact"])
-            if terminated or truncated:
-                break
-        outcome = info["outcome"]
-        ratio = float(info["path_length"]) / start_distance if outcome == "goal" else np.nan
-        rows.append((outcome, info["steps"], total, start_distance, ratio, min(clearances),
-                     float(np.mean(clearances)), unsensed, contact))
-    columns = list(zip(*rows))
-    return Evaluation(np.array(columns[0]), *(np.array(c) for c in columns[1:]))
+    clearances: list[list[float]] = [[] for _ in range(episodes)]
+    unsensed, contact = np.zeros(episodes, dtype=bool), np.zeros(episodes, dtype=bool)
+
+    def on_step(index: int, reward: float, info: dict) -> None:
+        clearances[index].append(float(info["min_range"]))
+        unsensed[index] |= bool(info["unsensed_contact"])
+        contact[index] |= bool(info["physical_contact"])
+
+    played = run_episodes(policy, lockstep_envs(env_config, episodes), spawn_seeds(seed, episodes),
+                          reset_options={"mode": "full"}, on_step=on_step)
+    outcomes = [e.final_info["outcome"] for e in played]
+    start = np.array([float(e.reset_info["d"]) for e in played])
+    ratio = np.array([float(e.final_info["path_length"]) / d if o == "goal" else np.nan
+                      for e, o, d in zip(played, outcomes, start)])
+    return Evaluation(np.array(outcomes), np.array([e.final_info["steps"] for e in played]),
+                      np.array([e.total_reward for e in played]), start, ratio,
+                      np.array([min(c) for c in clearances]), np.array([np.mean(c) for c in clearances]),
+                      unsensed, contact)
 
 
 @dataclass(frozen=True)
