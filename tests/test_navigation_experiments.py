@@ -119,3 +119,28 @@ def test_claims_of_ablations_a_profile_does_not_run_are_not_testable(monkeypatch
     for claim in ("C7", "C9", "C13", "C15"):
         assert records[claim].verdict is Verdict.NOT_TESTABLE and "not run" in records[claim].measured
     assert records["C8"].verdict is not Verdict.NOT_TESTABLE  # the reward-form ablation is always run
+
+
+def _evaluation(outcomes, linear, turn):
+    n = len(outcomes)
+    return nav.Evaluation(np.array(outcomes), np.full(n, 500), np.zeros(n), np.ones(n), np.full(n, np.nan),
+                          np.ones(n), np.ones(n), np.zeros(n, bool), np.zeros(n, bool), np.array(linear, float),
+                          np.array(turn, float))
+
+
+def test_timeout_kinds_name_how_each_time_out_happened():
+    evals = [_evaluation(["timeout", "timeout", "goal"], [0.01, 0.3, 0.01], [0.9, 0.95, 0.0]),
+             _evaluation(["timeout", "collision"], [0.5, 0.9], [0.1, 0.99])]
+    # time-outs only: (0.01, 0.9) stayed in place (the linear rule first), (0.3, 0.95) circled, (0.5, 0.1) wandered
+    assert nav.timeout_kinds(evals) == pytest.approx({"stayed in place": 1 / 3, "circled": 1 / 3, "wandered": 1 / 3})
+    assert all(np.isnan(v) for v in nav.timeout_kinds([_evaluation(["goal"], [0.5], [0.1])]).values())
+
+
+def test_evaluation_records_the_mean_commands_of_each_episode():
+    def spin(obs):  # creep and turn at full rate: every episode times out turning on the spot
+        return np.tile(np.array([[0.02, 1.0]], np.float32), (len(obs), 1))
+
+    e = nav.evaluate_policy(spin, nav.suite("E0"), episodes=2, seed=3)
+    np.testing.assert_allclose(e.mean_linear, 0.02, rtol=1e-6)
+    np.testing.assert_allclose(e.mean_turn, 1.0)
+    assert nav.timeout_kinds([e]) == {"stayed in place": 1.0, "circled": 0.0, "wandered": 0.0}

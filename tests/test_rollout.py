@@ -47,7 +47,7 @@ def test_lockstep_episodes_equal_the_sequential_ones_for_any_number_of_lanes(sui
 def test_on_step_sees_every_step_of_every_episode():
     counts: dict[int, int] = {}
     played = run_episodes(steer_policy, [MaplessNavEnv(suite("E0")) for _ in range(2)], SEEDS[:4],
-                          on_step=lambda index, reward, info: counts.__setitem__(index, counts.get(index, 0) + 1))
+                          on_step=lambda index, action, reward, info: counts.__setitem__(index, counts.get(index, 0) + 1))
     assert counts == {i: e.steps for i, e in enumerate(played)}
     assert all(e.terminated != e.truncated for e in played)
 

@@ -89,6 +89,26 @@ def plot_suites(table: dict[tuple[str, str], list[Any]]) -> plt.Figure:
     return fig
 
 
+def plot_behaviour(data: Any) -> plt.Figure:
+    """Per episode, mean linear command against mean absolute angular command, coloured by outcome;
+    dashed lines at the thresholds (``data.still``, ``data.circling``) that name a time-out "stayed
+    in place" and "circled"."""
+    use_style()
+    fig, axes = plt.subplots(1, len(data.groups), figsize=(5.2 * len(data.groups), 4), sharey=True, squeeze=False)
+    for ax, (sensor, evals) in zip(axes[0], data.groups.items()):
+        for outcome, colour in OUTCOME_COLOURS.items():
+            x = np.concatenate([e.mean_linear[e.outcome == outcome] for e in evals])
+            y = np.concatenate([e.mean_turn[e.outcome == outcome] for e in evals])
+            ax.scatter(x, y, s=12, alpha=0.6, color=colour, label=f"{outcome} ({x.size})")
+        ax.axvline(data.still, color="0.3", ls="--", lw=0.8)
+        ax.axhline(data.circling, color="0.3", ls="--", lw=0.8)
+        ax.set(xlim=(-0.02, 1.02), ylim=(-0.02, 1.02), xlabel="mean linear command (of v_max)",
+               title=f"{sensor} agents, E0 ({len(evals)} seeds)")
+        ax.legend(loc="upper right", fontsize=8)
+    axes[0, 0].set_ylabel("mean |angular command| (of omega_max)")
+    return fig
+
+
 def plot_trajectories(paths: list[Any]) -> plt.Figure:
     """R7: the trained policy's paths, one panel per episode."""
     use_style()

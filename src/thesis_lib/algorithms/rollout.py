@@ -19,8 +19,8 @@ import numpy as np
 
 #: A deterministic policy on a batch: ``(B, obs_dim)`` float32 -> ``(B, action_dim)``.
 BatchPolicy = Callable[[np.ndarray], np.ndarray]
-#: Called after every step as ``on_step(episode_index, reward, info)``.
-StepHook = Callable[[int, float, dict], None]
+#: Called after every step as ``on_step(episode_index, action, reward, info)`` (the clipped action).
+StepHook = Callable[[int, np.ndarray, float, dict], None]
 
 
 @dataclass(frozen=True)
@@ -42,7 +42,7 @@ def run_episodes(policy: BatchPolicy, envs: gym.Env | Sequence[gym.Env], seeds: 
 
     Actions are clipped to the first env's ``action_space`` (a ``Box``); every env must share it.
     ``reset_options`` is passed to every ``reset``. ``on_step`` sees every step of every episode
-    (the episode's index in ``seeds``, the reward, the step's ``info``).
+    (the episode's index in ``seeds``, the executed action, the reward, the step's ``info``).
     """
     envs = [envs] if isinstance(envs, gym.Env) else list(envs)
     if not envs:
@@ -77,7 +77,7 @@ def run_episodes(policy: BatchPolicy, envs: gym.Env | Sequence[gym.Env], seeds: 
             obs, reward, terminated, truncated, info = envs[lane].step(action)
             state[3], state[4], state[5] = np.asarray(obs, dtype=np.float32), state[4] + 1, state[5] + float(reward)
             if on_step is not None:
-                on_step(state[0], float(reward), info)
+                on_step(state[0], action, float(reward), info)
             if terminated or truncated:
                 episodes[state[0]] = Episode(state[1], state[2], info, state[4], state[5], bool(terminated),
                                              bool(truncated))

@@ -133,7 +133,9 @@ class Evaluation:
     Arrays have one entry per episode. ``path_ratio`` is the path length over the straight-line
     start-to-target distance (goals only, else NaN); clearances are the minimum range readings in
     metres; ``unsensed`` marks episodes where the robot touched an obstacle with no beam under the
-    1 m rule (claim C10), ``contact`` any physical contact.
+    1 m rule (claim C10), ``contact`` any physical contact. ``mean_linear`` and ``mean_turn`` are the
+    episode's means of the commanded linear action and of the absolute angular action (units of
+    ``v_max`` and ``omega_max``): they tell a robot that stands still from one that circles.
     """
 
     outcome: np.ndarray
@@ -145,6 +147,8 @@ class Evaluation:
     mean_clearance: np.ndarray
     unsensed: np.ndarray
     contact: np.ndarray
+    mean_linear: np.ndarray
+    mean_turn: np.ndarray
 
     def rate(self, outcome: str) -> float:
         """Fraction of episodes that ended in ``outcome`` (goal, collision or timeout)."""
@@ -176,10 +180,12 @@ def evaluate_policy(policy, env_config: NavConfig, *, episodes: int, seed: int) 
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     clearances: list[list[float]] = [[] for _ in range(episodes)]
+    actions: list[list[np.ndarray]] = [[] for _ in range(episodes)]
     unsensed, contact = np.zeros(episodes, dtype=bool), np.zeros(episodes, dtype=bool)
 
-    def on_step(index: int, reward: float, info: dict) -> None:
+    def on_step(index: int, action: np.ndarray, reward: float, info: dict) -> None:
         clearances[index].append(float(info["min_range"]))
+        actions[index].append(action)
         unsensed[index] |= bool(info["unsensed_contact"])
         contact[index] |= bool(info["physical_contact"])
 
@@ -192,7 +198,8 @@ def evaluate_policy(policy, env_config: NavConfig, *, episodes: int, seed: int) 
     return Evaluation(np.array(outcomes), np.array([e.final_info["steps"] for e in played]),
                       np.array([e.total_reward for e in played]), start, ratio,
                       np.array([min(c) for c in clearances]), np.array([np.mean(c) for c in clearances]),
-                      unsensed, contact)
+                      unsensed, contact, np.array([np.mean(np.array(a)[:, 0]) for a in actions]),
+                      np.array([np.mean(np.abs(np.array(a)[:, 1])) for a in actions]))
 
 
 @dataclass(frozen=True)
@@ -331,6 +338,45 @@ def training(profile: str | None = None) -> dict[str, TrainingCurves]:
 def suites(profile: str | None = None) -> dict[tuple[str, str], list[Evaluation]]:
     """Figure R8 of the spec (thesis sec. 5.3.1 is missing): every main run on every suite."""
     return evaluations(profile)
+
+
+#: REC thresholds that name how a time-out happened, on the episode's mean commands: below
+#: ``STILL`` (linear) the robot stayed in place (turning on the spot or not); otherwise, above
+#: ``CIRCLING`` (absolute angular) it drove in tight circles; else it wandered.
+STILL = 0.05
+CIRCLING = 0.8
+TIMEOUT_KINDS: tuple[str, ...] = ("stayed in place", "circled", "wandered")
+
+
+def timeout_kinds(evals: list[Evaluation]) -> dict[str, float]:
+    """How the time-outs of ``evals`` (pooled) happened: fractions of them per :data:`TIMEOUT_KINDS`
+    (NaN when there is no time-out)."""
+    linear = np.concatenate([e.mean_linear[e.outcome == "timeout"] for e in evals])
+    turn = np.concatenate([e.mean_turn[e.outcome == "timeout"] for e in evals])
+    if linear.size == 0:
+        return dict.fromkeys(TIMEOUT_KINDS, np.nan)
+    still = linear < STILL
+    circled = ~still & (turn > CIRCLING)
+    return dict(zip(TIMEOUT_KINDS, (float(still.mean()), float(circled.mean()), float((~still & ~circled).mean()))))
+
+
+@dataclass(frozen=True)
+class Behaviour:
+    """The E0 evaluations of the main runs by sensor, and the thresholds of :func:`timeout_kinds`."""
+
+    groups: dict[str, list[Evaluation]]
+    still: float = STILL
+    circling: float = CIRCLING
+
+
+@register_figure("navigation/behaviour", title="What the trained agents command on E0, episode by episode",
+                 notebook=NOTEBOOK_EVALUATION, plot=plots.plot_behaviour)
+def behaviour(profile: str | None = None) -> Behaviour:
+    """Each main run's E0 episodes (the suite evaluation, no new rollouts), by sensor: the mean
+    commands of every episode and how it ended, to see how an agent that does not reach the
+    target fails."""
+    table = evaluations(profile)
+    return Behaviour({sensor: table[(sensor, "E0")] for sensor in SENSORS})
 
 
 @dataclass(frozen=True)
