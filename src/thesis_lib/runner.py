@@ -53,7 +53,8 @@ def cache_dir() -> Path:
 #: Modules whose code cannot change a result; editing them keeps the cache.
 PRESENTATION_MODULES = frozenset({"plotting.py", "plotting_highway.py", "plotting_pvf.py", "plotting_pvf_scaling.py",
                                   "plotting_navigation.py", "plotting_navigation_world.py",
-                                  "plotting_navigation_deploy.py", "cli.py", "sphinxext.py", "progress.py"})
+                                  "plotting_navigation_deploy.py", "plotting_schematics.py", "cli.py", "sphinxext.py",
+                                  "progress.py"})
 
 
 @cache
