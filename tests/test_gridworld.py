@@ -379,3 +379,17 @@ def test_config_normalises_and_overrides():
     d = three_rooms(cfg, goal=(6, 30))
     assert d.config.door_rows == (5, 7) and d.goal_state == state_index(cfg, (6, 30))
     assert not d.blocked[s_of((5, 10), d), EAST] and d.blocked[s_of((6, 10), d), EAST]
+
+
+def test_inverse_hitting_times_of_many_policies_equal_each_alone_bit_for_bit():
+    d = three_rooms(RoomsConfig())
+    rng = np.random.default_rng(5)
+    optimal = tabular.value_iteration(d.mdp).policy
+    # random policies (some starts never arrive: the sum runs to the horizon), the optimum (it stops early)
+    policies = [rng.integers(0, d.mdp.n_actions, d.mdp.n_states) for _ in range(3)] + [optimal]
+    together = tabular.inverse_hitting_times_of(d.mdp, policies, horizon=400)
+    for row, policy in zip(together, policies):
+        np.testing.assert_array_equal(row, tabular.inverse_hitting_times(d.mdp, policy, horizon=400))
+    assert together[-1].mean() > together[:-1].mean(axis=1).max()
+    with pytest.raises(ValueError, match="at least one policy"):
+        tabular.inverse_hitting_times_of(d.mdp, [])

@@ -20,6 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
 from thesis_lib.seeding import SeedLike, make_rng
 
@@ -402,7 +403,8 @@ def inverse_hitting_times(mdp: FiniteMDP, policy: np.ndarray, horizon: int = 100
     non-terminal states and ``b`` its one-step probabilities of entering a terminal state,
     ``P(T_s = t) = (Q^{t-1} b)_s``, so ``E[1/T_s] = sum_{t=1}^{horizon} (Q^{t-1} b)_s / t``. The sum
     is accumulated for all starts at once and stops early once the mass still outside the terminal
-    states is below 1e-15 for every start.
+    states is below 1e-15 for every start. :func:`inverse_hitting_times_of` does the same for many
+    policies at once, with the same numbers.
 
     Parameters
     ----------
@@ -418,26 +420,43 @@ def inverse_hitting_times(mdp: FiniteMDP, policy: np.ndarray, horizon: int = 100
     numpy.ndarray
         ``(S,)`` array of ``E[1 / T_s]`` in [0, 1].
     """
+    return inverse_hitting_times_of(mdp, [policy], horizon)[0]
+
+
+def inverse_hitting_times_of(mdp: FiniteMDP, policies, horizon: int = 1000) -> np.ndarray:
+    """:func:`inverse_hitting_times` of each of ``policies``: ``(K, S)``, row ``k`` for ``policies[k]``.
+
+    The ``K`` chains are stacked into one block-diagonal sparse matrix, so each step of the sum is one
+    product for all of them (the per-step cost is Python's, not the arithmetic's). Every row is summed
+    in the same order as alone and each chain stops at its own step, so the rows equal the
+    single-policy results bit for bit.
+    """
     if not isinstance(horizon, (int, np.integer)) or horizon < 1:
         raise ValueError(f"horizon must be a positive integer, got {horizon!r}")
     if not mdp.terminal.any():
         raise ValueError("the inverse hitting time needs at least one terminal state (mdp.terminal)")
-    pi = policy_matrix(mdp, policy)
-    P_pi = np.einsum("sa,sat->st", pi, mdp.P)
+    if len(policies) == 0:
+        raise ValueError("policies must hold at least one policy")
     live = ~mdp.terminal
-    Q = P_pi[np.ix_(live, live)]
-    hit = P_pi[np.ix_(live, mdp.terminal)].sum(axis=1)  # P(T = t | in state x at t - 1)
-    value = np.zeros(int(live.sum()))
-    first_hit = hit.copy()  # P(T = t | start) = (Q^{t-1} b)_start
-    alive = Q.sum(axis=1)  # P(T > t | start) = (Q^t 1)_start
+    n = int(live.sum())
+    blocks, hits = [], []
+    for policy in policies:
+        P_pi = np.einsum("sa,sat->st", policy_matrix(mdp, policy), mdp.P)
+        blocks.append(sp.csr_matrix(P_pi[np.ix_(live, live)]))  # a few successors per state: sparse
+        hits.append(P_pi[np.ix_(live, mdp.terminal)].sum(axis=1))  # P(T = t | in state x at t - 1)
+    Q = sp.block_diag(blocks, format="csr")
+    # columns: P(T = t | start) = (Q^{t-1} b)_start and P(T > t | start) = (Q^t 1)_start, advanced together
+    mass = np.stack([np.concatenate(hits), np.asarray(Q.sum(axis=1)).ravel()], axis=1)
+    value = np.zeros(len(blocks) * n)
+    running = np.ones(len(blocks), dtype=bool)
     for t in range(1, horizon + 1):
-        value += first_hit / t
-        if alive.max(initial=0.0) < 1e-15:
+        value += np.where(np.repeat(running, n), mass[:, 0] / t, 0.0)
+        running &= mass[:, 1].reshape(len(blocks), n).max(axis=1, initial=0.0) >= 1e-15
+        if not running.any():
             break
-        first_hit = Q @ first_hit
-        alive = Q @ alive
-    out = np.ones(mdp.n_states)
-    out[live] = value
+        mass = Q @ mass
+    out = np.ones((len(blocks), mdp.n_states))
+    out[:, live] = value.reshape(len(blocks), n)
     return out
 
 
@@ -447,7 +466,8 @@ def mean_inverse_hitting_time(mdp: FiniteMDP, policy: np.ndarray, *, horizon: in
     Thesis 000 sec. 6.1, reconstructed metric (spec sec. 3.5, A4, A30): the "average reward per trial"
     with uniformly random starts over the entire state space (a start on the goal counts 1), computed
     exactly. Under the reconstructed layout the optimal policy scores 0.071 for the goal (11, 30),
-    against the thesis's "Optimal is 0.075" (spec sec. 8.1).
+    against the thesis's "Optimal is 0.075" (spec sec. 8.1). :func:`inverse_hitting_times_of` gives
+    many policies' values at once.
     """
     return float(np.mean(inverse_hitting_times(mdp, policy, horizon)))
 

@@ -246,7 +246,7 @@ def _lspi_on_target(exp: Experiment, basis, target: RoomsConfig, samples, seed: 
     domain = three_rooms(target)
     data = samples.for_lspi()
     result = lspi(basis.features, 4, data.s, data.a, data.r, data.s_next, data.terminal, exp.lspi, seed=seed)
-    curve = np.array([tabular.mean_inverse_hitting_time(domain.mdp, policy) for policy in result.policies])
+    curve = tabular.inverse_hitting_times_of(domain.mdp, result.policies).mean(axis=1)
     q = [basis.features @ w for w in result.weights[-2:]]
     values = [qi.reshape(-1, 4).max(axis=1) for qi in q]
     return TargetRun(
