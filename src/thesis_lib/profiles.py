@@ -47,7 +47,7 @@ BUDGETS: Mapping[str, Mapping[str, Mapping[str, int]]] = MappingProxyType(
                 # eigensolver runs on; larger_seeds: the seeds of the larger-domain transfer runs.
                 "smoke": MappingProxyType({"sample_percent": 10, "seeds": 2, "ablation_seeds": 1,
                                            "scaling_max_states": 5_000, "scaling_dense_max": 1_500, "larger_seeds": 1}),
-                "book": MappingProxyType({"sample_percent": 100, "seeds": 10, "ablation_seeds": 3,
+                "book": MappingProxyType({"sample_percent": 100, "seeds": 10, "ablation_seeds": 5,
                                           "scaling_max_states": 100_000, "scaling_dense_max": 4_000, "larger_seeds": 3}),
                 "thesis": MappingProxyType({"sample_percent": 100, "seeds": 30, "ablation_seeds": 10,
                                             "scaling_max_states": 400_000, "scaling_dense_max": 6_000, "larger_seeds": 10}),
