@@ -17,6 +17,7 @@ from thesis_lib import plotting_pvf
 from thesis_lib.envs.gridworld import random_walk, three_rooms
 from thesis_lib.experiments import pvf, pvf_ablation
 from thesis_lib.experiments.pvf import EXPERIMENTS, TargetRun
+from thesis_lib.profiles import budget
 from thesis_lib.representations import graphs
 from thesis_lib.representations.pvf import extract_pvfs, pvfs_from_graph
 
@@ -85,7 +86,10 @@ def test_jobs_cover_the_grid_and_the_literal_horizon_only_for_tilt_experiments()
         n = sum(1 for j, _ in jobs if j.experiment.id == id)
         assert n == len(seeds) * (4 if id.startswith("tilt-") else 2), id
     assert all(j.experiment == pvf.experiment(j.experiment.id, "smoke") for j, _ in jobs)  # the profile's samples
-    assert len(pvf_ablation.ablation_seeds("book")) == 3 and len(pvf_ablation.ablation_seeds("thesis")) == 10
+    for profile in ("book", "thesis"):  # the first seeds of the Part, as many as the profile says
+        n = budget("pvf", profile)["ablation_seeds"]
+        assert pvf_ablation.ablation_seeds(profile) == pvf.seeds(profile)[:n] and len(pvf.seeds(profile)) >= n
+    assert budget("pvf", "thesis")["ablation_seeds"] >= 10  # spec sec. 8.2
 
 
 def test_pvfs_from_graph_equals_extract_pvfs():
