@@ -62,7 +62,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from thesis_lib.algorithms.replay import ReplayBuffer
-from thesis_lib.algorithms.rollout import run_episodes
+from thesis_lib.algorithms.rollout import env_list, run_episodes
 from thesis_lib.progress import progress
 from thesis_lib.seeding import seed_everything, spawn_seeds
 
@@ -810,7 +810,7 @@ def train(env: gym.Env, config: DDPGConfig, *, seed: int, eval_env: gym.Env | Se
     if not _is_int(seed):
         raise ValueError(f"seed must be an int, got {seed!r}")
     obs_dim = config.net.obs_dim
-    eval_envs = [] if eval_env is None else [eval_env] if isinstance(eval_env, gym.Env) else list(eval_env)
+    eval_envs = env_list(eval_env)
     for name, space in (("env", env), *(("eval_env", e) for e in eval_envs)):
         if not (isinstance(space.action_space, gym.spaces.Box) and space.action_space.shape == (ACTION_DIM,)):
             raise ValueError(f"{name}.action_space must be a Box of shape (2,), got {space.action_space}")

@@ -23,6 +23,13 @@ BatchPolicy = Callable[[np.ndarray], np.ndarray]
 StepHook = Callable[[int, np.ndarray, float, dict], None]
 
 
+def env_list(envs: gym.Env | Sequence[gym.Env] | None) -> list[gym.Env]:
+    """``envs`` as a list: one env becomes a list of one, ``None`` an empty list."""
+    if envs is None:
+        return []
+    return [envs] if isinstance(envs, gym.Env) else list(envs)
+
+
 @dataclass(frozen=True)
 class Episode:
     """One finished episode: its seed, the ``info`` of its reset and of its last step, and totals."""
@@ -44,7 +51,7 @@ def run_episodes(policy: BatchPolicy, envs: gym.Env | Sequence[gym.Env], seeds: 
     ``reset_options`` is passed to every ``reset``. ``on_step`` sees every step of every episode
     (the episode's index in ``seeds``, the executed action, the reward, the step's ``info``).
     """
-    envs = [envs] if isinstance(envs, gym.Env) else list(envs)
+    envs = env_list(envs)
     if not envs:
         raise ValueError("envs must hold at least one environment")
     space = envs[0].action_space
