@@ -103,8 +103,8 @@ def plot_behaviour(data: Any) -> plt.Figure:
         ax.axvline(data.still, color="0.3", ls="--", lw=0.8)
         ax.axhline(data.circling, color="0.3", ls="--", lw=0.8)
         ax.set(xlim=(-0.02, 1.02), ylim=(-0.02, 1.02), xlabel="mean linear command (of v_max)",
-               title=f"{sensor} agents, E0 ({len(evals)} seeds)")
-        ax.legend(loc="upper right", fontsize=8)
+               title=f"{sensor} agents, E0 ({len(evals)} seed{'s' if len(evals) != 1 else ''})")
+        ax.legend(loc="best", fontsize=8)  # the dots may fill any corner
     axes[0, 0].set_ylabel("mean |angular command| (of omega_max)")
     return fig
 
