@@ -385,7 +385,7 @@ def test_inverse_hitting_times_of_many_policies_equal_each_alone_bit_for_bit():
     d = three_rooms(RoomsConfig())
     rng = np.random.default_rng(5)
     optimal = tabular.value_iteration(d.mdp).policy
-    # random policies (some starts never arrive: the sum runs to the horizon), the optimum (it stops early)
+    # random policies (some starts can never arrive, and are left out of the sum), the optimum
     policies = [rng.integers(0, d.mdp.n_actions, d.mdp.n_states) for _ in range(3)] + [optimal]
     together = tabular.inverse_hitting_times_of(d.mdp, policies, horizon=400)
     for row, policy in zip(together, policies):
@@ -393,3 +393,17 @@ def test_inverse_hitting_times_of_many_policies_equal_each_alone_bit_for_bit():
     assert together[-1].mean() > together[:-1].mean(axis=1).max()
     with pytest.raises(ValueError, match="at least one policy"):
         tabular.inverse_hitting_times_of(d.mdp, [])
+
+
+def test_starts_that_can_never_arrive_score_zero_beside_those_that_can():
+    c = corridor(4, success=0.6)
+    detour = np.array([WEST, EAST, EAST, EAST])  # the first cell pushes into the wall: it never arrives
+    away = np.full(4, WEST)  # no start but the goal's arrives
+    together = tabular.inverse_hitting_times_of(c.mdp, [away, detour, away])
+    np.testing.assert_array_equal(together[0], [0, 0, 0, 1])
+    np.testing.assert_array_equal(together[1], tabular.inverse_hitting_times(c.mdp, detour))
+    np.testing.assert_array_equal(together[2], together[0])
+    # the second cell alone: T - 1 ~ a sum of two Geometric(0.6) waits, E[1/T] against a long explicit sum
+    p, t = 0.6, np.arange(1, 400)
+    p_t = (t - 1) * p**2 * (1 - p) ** (t - 2)  # P(T = t), t >= 2 (two successes, the last at step t)
+    assert together[1][0] == 0 and together[1][1] == pytest.approx(float((p_t / t).sum()), rel=1e-12)

@@ -185,10 +185,42 @@ def test_claim_matrix_runs_the_ledgers_predicates(monkeypatch):
     assert all(p for i, c in enumerate(m.claims) for j, p in enumerate(m.parts[i]) if not np.isnan(m.holds[i, j]))
 
 
+def _runs_one_seed_low(job, profile=None):
+    """Synthetic ablation runs whose first seed alone is poor under L (0.02 against 0.1 for the others)."""
+    levels = lambda k: {"L": 0.02 if k == 0 else 0.1, "Chung": 0.02, "Sum": 0.1}  # noqa: E731
+    return [pvf_ablation.AblationRun(1, {}, {name: tuple(_target(t.goal, level, True)
+                                                        for t in job.experiment.targets)
+                                             for name, level in levels(k).items()})
+            for k, _ in enumerate(pvf_ablation.ablation_seeds(profile))]
+
+
+def test_seed_check_compares_with_every_seed_and_leaves_one_out(monkeypatch):
+    monkeypatch.setattr(pvf_ablation, "ablation_runs", _runs_one_seed_low)
+    monkeypatch.setattr(pvf, "runs", lambda id, profile=None: [
+        pvf.TransferRun(np.zeros(1), np.zeros((1, 1)), 1, (_target((11, 30), 0.1, True),))
+        for _ in pvf.seeds(profile)])
+    check = pvf_ablation.seed_check("book", {"C9": STAND_IN["C9"]})
+    assert (check.seeds, check.part_seeds) == (5, 10) and check.claims == ["C9"]
+    # the headline variant: mean 0.084 / 0.1 on the five ablation seeds fails, 1.0 on all ten holds
+    assert check.holds[0].tolist() == [0.0, 1.0] and check.changed() == ["C9"]
+    assert check.main_ratio[0] == pytest.approx([0.84, 1.0]) and check.main_converged[0].tolist() == [1.0, 1.0]
+    col = {v: j for j, v in enumerate(check.variants)}
+    # leaving out the poor seed (one of five) flips L's verdict; Chung and Sum are the same on every seed
+    assert check.kept[0, col["L/ordinary/150"]] == pytest.approx(0.8)
+    assert check.kept[0, col["Chung/ordinary/150"]] == check.kept[0, col["Sum/absorbing/150"]] == 1.0
+    assert np.isnan(check.kept[0, col["L/ordinary/literal"]])  # C9 has no tilt-* experiment
+    assert check.fragile() == [("C9", "L/ordinary/150"), ("C9", "L/absorbing/150")]
+    fig = plotting_pvf.plot_ablation_seeds(check)
+    fig.canvas.draw()
+    plt.close(fig)
+    one = pvf_ablation.seed_check("smoke", {"C9": STAND_IN["C9"]})  # a single ablation seed: no leave-one-out
+    assert one.seeds == 1 and np.isnan(one.kept).all() and one.fragile() == []
+
+
 def test_figures_are_registered_for_the_notebook():
     from thesis_lib import registry
 
     registry.load()
-    for id in ("pvf/ablation", "pvf/ablation-performance"):
+    for id in ("pvf/ablation", "pvf/ablation-performance", "pvf/ablation-seeds"):
         assert registry.FIGURES[id].notebook == pvf_ablation.NOTEBOOK
     assert "thesis_lib.experiments.pvf_ablation" in registry.EXPERIMENT_MODULES

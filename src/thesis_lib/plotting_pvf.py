@@ -348,6 +348,50 @@ def plot_ablation_performance(data: Any) -> plt.Figure:
     return fig
 
 
+def plot_ablation_seeds(data: Any) -> plt.Figure:
+    """What the ablation's fewer seeds change (:func:`thesis_lib.experiments.pvf_ablation.seed_check`).
+
+    Left: per claim, the headline variant's main-experiment ratio (final performance / optimum) on the
+    ablation's seeds (open) and on every seed of the Part (filled), coloured by the verdict (blue holds,
+    orange fails). Right: per claim and variant, how many of the leave-one-seed-out verdicts equal the
+    verdict on all the ablation's seeds; grey where the variant does not apply or one seed is all there is.
+    """
+    use_style()
+    colours = {1.0: "#56B4E9", 0.0: "#E69F00"}
+    n_claims, n_variants = data.kept.shape
+    fig, (left, right) = plt.subplots(1, 2, figsize=(1.0 * n_variants + 7.0, 0.42 * n_claims + 2.4),
+                                      gridspec_kw={"width_ratios": [1.0, n_variants / 3.5]})
+    rows = np.arange(n_claims)
+    left.hlines(rows, data.main_ratio[:, 0], data.main_ratio[:, 1], color="0.6", lw=1)
+    labels = [f"{n} seed" + ("" if n == 1 else "s") for n in (data.seeds, data.part_seeds)]
+    for column, (fill, label) in enumerate(zip((False, True), labels)):
+        for value in (1.0, 0.0):
+            at = data.holds[:, column] == value
+            verdict = "holds" if value else "fails"
+            left.scatter(data.main_ratio[at, column], rows[at], s=42, zorder=3, lw=1.4,
+                         edgecolors=colours[value], facecolors=colours[value] if fill else "white",
+                         label=f"{label}: {verdict}")
+    left.set_yticks(rows, [f"{c}  ({m})" for c, m in zip(data.claims, data.main)], fontsize=8)
+    left.set_ylim(n_claims - 0.5, -0.5)
+    left.set_xlim(0, max(1.05, float(np.nanmax(data.main_ratio)) + 0.05))
+    left.set_xlabel("main experiment: final performance / optimum", fontsize=8)
+    left.set_title(f"headline variant, {labels[0]} vs {labels[1]}", fontsize=9)
+    left.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.07), ncol=2)
+    kept = np.ma.masked_invalid(np.asarray(data.kept, dtype=float))
+    cmap = plt.get_cmap("Oranges").with_extremes(bad="#E6E6E6")  # white: no seed flips the verdict
+    right.imshow(1 - kept, cmap=cmap, vmin=0, vmax=0.6, aspect="auto", interpolation="nearest")
+    mask = np.ma.getmaskarray(kept)
+    for i in range(n_claims):
+        for j in range(n_variants):
+            text = "n/a" if mask[i, j] else f"{round(kept[i, j] * data.seeds)}/{data.seeds}"
+            right.text(j, i, text, ha="center", va="center", fontsize=7, color="0.45" if mask[i, j] else "black")
+    right.set_yticks(rows, data.claims, fontsize=8)
+    _ablation_columns(right, data)
+    right.set_xlabel(f"verdicts unchanged when one of the {labels[0]} is left out ({data.profile} profile; "
+                     "orange: a single seed can flip the verdict); framed: the headline variant", fontsize=8)
+    return fig
+
+
 def table_6_1(rows: list[Any]) -> Any:
     """Table 6.1 (:func:`thesis_lib.experiments.pvf.table_6_1`) as a table, with its measured column."""
     lines = ["| graph | meaning | advantages | disadvantages | measured here |", "|---|---|---|---|---|"]

@@ -402,8 +402,9 @@ def inverse_hitting_times(mdp: FiniteMDP, policy: np.ndarray, horizon: int = 100
     Computed exactly, not by simulation (A30): with ``Q`` the policy's transitions among the
     non-terminal states and ``b`` its one-step probabilities of entering a terminal state,
     ``P(T_s = t) = (Q^{t-1} b)_s``, so ``E[1/T_s] = sum_{t=1}^{horizon} (Q^{t-1} b)_s / t``. The sum
-    is accumulated for all starts at once and stops early once the mass still outside the terminal
-    states is below 1e-15 for every start. :func:`inverse_hitting_times_of` does the same for many
+    is accumulated for all starts at once and stops early once, for every start, the probability of
+    not having arrived yet while still able to arrive is below 1e-15 (starts from which no terminal
+    state is reachable at all score 0 without being summed). :func:`inverse_hitting_times_of` does the same for many
     policies at once, with the same numbers.
 
     Parameters
@@ -427,9 +428,12 @@ def inverse_hitting_times_of(mdp: FiniteMDP, policies, horizon: int = 1000) -> n
     """:func:`inverse_hitting_times` of each of ``policies``: ``(K, S)``, row ``k`` for ``policies[k]``.
 
     The ``K`` chains are stacked into one block-diagonal sparse matrix, so each step of the sum is one
-    product for all of them (the per-step cost is Python's, not the arithmetic's). Every row is summed
-    in the same order as alone and each chain stops at its own step, so the rows equal the
-    single-policy results bit for bit.
+    product for all of them (the per-step cost is Python's, not the arithmetic's). Starts from which
+    no terminal state can be reached under their policy score 0 and are dropped before the sum: their
+    hitting probabilities are exactly 0 at every step, so dropping them changes no other start's terms,
+    and the mass trapped there no longer keeps the sum running to ``horizon``. Every row is summed in
+    the same order as alone and each chain stops at its own step, so the rows equal the single-policy
+    results bit for bit.
     """
     if not isinstance(horizon, (int, np.integer)) or horizon < 1:
         raise ValueError(f"horizon must be a positive integer, got {horizon!r}")
@@ -438,26 +442,54 @@ def inverse_hitting_times_of(mdp: FiniteMDP, policies, horizon: int = 1000) -> n
     if len(policies) == 0:
         raise ValueError("policies must hold at least one policy")
     live = ~mdp.terminal
-    n = int(live.sum())
+    n, K = int(live.sum()), len(policies)
     blocks, hits = [], []
     for policy in policies:
         P_pi = np.einsum("sa,sat->st", policy_matrix(mdp, policy), mdp.P)
         blocks.append(sp.csr_matrix(P_pi[np.ix_(live, live)]))  # a few successors per state: sparse
         hits.append(P_pi[np.ix_(live, mdp.terminal)].sum(axis=1))  # P(T = t | in state x at t - 1)
-    Q = sp.block_diag(blocks, format="csr")
-    # columns: P(T = t | start) = (Q^{t-1} b)_start and P(T > t | start) = (Q^t 1)_start, advanced together
-    mass = np.stack([np.concatenate(hits), np.asarray(Q.sum(axis=1)).ravel()], axis=1)
-    value = np.zeros(len(blocks) * n)
-    running = np.ones(len(blocks), dtype=bool)
+    Q, b = sp.block_diag(blocks, format="csr"), np.concatenate(hits)
+    keep = _can_hit(Q, b)
+    Q, b = Q[keep][:, keep], b[keep]
+    block = np.repeat(np.arange(K), n)[keep]  # sorted: each block's kept rows are contiguous
+    running = np.isin(np.arange(K), block)  # a chain none of whose starts can hit is done at once
+    some = np.flatnonzero(running)
+    starts = np.searchsorted(block, some)  # where each of those chains' rows begin
+    # columns: P(T = t | start) = (Q^{t-1} b)_start and P(T > t, can still hit | start), advanced together
+    mass = np.stack([b, np.asarray(Q.sum(axis=1)).ravel()], axis=1)
+    value = np.zeros(len(b))
+    counted = running[block]
     for t in range(1, horizon + 1):
-        value += np.where(np.repeat(running, n), mass[:, 0] / t, 0.0)
-        running &= mass[:, 1].reshape(len(blocks), n).max(axis=1, initial=0.0) >= 1e-15
         if not running.any():
             break
+        value += np.where(counted, mass[:, 0] / t, 0.0)
+        left = np.zeros(K)
+        left[some] = np.maximum.reduceat(mass[:, 1], starts)
+        finished = running & (left < 1e-15)
+        if finished.any():
+            running &= ~finished
+            counted = running[block]
         mass = Q @ mass
-    out = np.ones((len(blocks), mdp.n_states))
-    out[:, live] = value.reshape(len(blocks), n)
+    out = np.ones((K, mdp.n_states))
+    rows = np.zeros(K * n)
+    rows[keep] = value
+    out[:, live] = rows.reshape(K, n)
     return out
+
+
+def _can_hit(Q: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
+    """Which states of the sub-stochastic chain ``Q`` can reach a terminal state (``b > 0``) at all:
+    a breadth-first search from the terminal side over the reversed edges."""
+    from scipy.sparse.csgraph import breadth_first_order
+
+    n = len(b)
+    sink = sp.csr_matrix((np.ones(int((b > 0).sum())), (np.zeros(int((b > 0).sum()), dtype=int),
+                                                       np.flatnonzero(b > 0))), shape=(1, n + 1))
+    reverse = sp.vstack([sp.hstack([(Q.T != 0).astype(float), sp.csr_matrix((n, 1))]), sink], format="csr")
+    reached = breadth_first_order(reverse, n, directed=True, return_predecessors=False)
+    keep = np.zeros(n + 1, dtype=bool)
+    keep[reached] = True
+    return keep[:n]
 
 
 def mean_inverse_hitting_time(mdp: FiniteMDP, policy: np.ndarray, *, horizon: int = 1000) -> float:

@@ -338,6 +338,87 @@ def claim_matrix(profile: str | None = None,
     )
 
 
+# --- what the fewer seeds cost ----------------------------------------------------------------------
+
+
+def _without(get: pvf.Getter, left_out: int) -> pvf.Getter:
+    """``get`` with the run of one seed (by its position among the seeds) left out of every outcome."""
+
+    def get_without(id: str, target: int = 0) -> Outcome:
+        o = get(id, target)
+        keep = np.arange(len(o.final)) != left_out
+        return Outcome(o.converged[keep], o.final[keep], o.cycle[keep], o.optimum)
+
+    return get_without
+
+
+@dataclass(frozen=True)
+class SeedCheck:
+    """How much the claim matrix depends on its seeds.
+
+    The book profile runs the ablation on fewer seeds than the headline runs (a reduction that the
+    ablation page states); this measures what the reduction changes in two ways. The headline variant
+    also runs on every seed of the Part (it *is* the headline runs), so its verdicts on the ablation's
+    seeds are compared with those on all of the Part's seeds. And every variant's verdict is judged again
+    with each of the ablation's seeds left out in turn.
+    """
+
+    profile: str
+    seeds: int  # the ablation's seeds
+    part_seeds: int  # the Part's seeds (the headline runs)
+    claims: list[str]
+    main: list[str]
+    variants: list[str]
+    headline: str
+    holds: np.ndarray  # (claims, 2): the headline variant's verdict on the ablation's seeds, on the Part's
+    main_ratio: np.ndarray  # (claims, 2): mean final performance / optimum of the main experiment, the same
+    main_converged: np.ndarray  # (claims, 2): converged fraction of the main experiment, the same
+    kept: np.ndarray  # (claims, variants): share of leave-one-seed-out verdicts equal to the full one
+
+    def changed(self) -> list[str]:
+        """Claims whose headline verdict differs between the ablation's seeds and the Part's."""
+        return [c for c, (few, all_) in zip(self.claims, self.holds) if few != all_]
+
+    def fragile(self) -> list[tuple[str, str]]:
+        """``(claim, variant)`` cells whose verdict leaving out a single seed can flip."""
+        return [(c, v) for i, c in enumerate(self.claims) for j, v in enumerate(self.variants)
+                if self.kept[i, j] < 1]
+
+
+def seed_check(profile: str | None = None,
+               predicates: dict[str, Callable[[pvf.Getter], bool]] | None = None) -> SeedCheck:
+    """The two measurements of :class:`SeedCheck`, with the ledger's predicates by default.
+
+    Leave-one-out needs two seeds at least; with one (the smoke profile) ``kept`` is all ``nan``.
+    """
+    profile = current_profile(profile)
+    predicates = pvf.claim_predicates() if predicates is None else predicates
+    matrix = claim_matrix(profile, predicates)
+    kept = np.full(matrix.holds.shape, np.nan)
+    if matrix.seeds >= 2:
+        memo: dict = {}
+        for j, variant in enumerate(VARIANTS):
+            get = _getter(variant, profile, memo)
+            for i, claim in enumerate(matrix.claims):
+                if not np.isnan(matrix.holds[i, j]):
+                    kept[i, j] = np.mean([float(bool(predicates[claim](_without(get, k)))) == matrix.holds[i, j]
+                                          for k in range(matrix.seeds)])
+
+    def every_seed(id: str, target: int = 0) -> Outcome:
+        return pvf.outcome(id, target, profile)
+
+    h = matrix.variants.index(matrix.headline)
+    on_all = [_mean_ratio(every_seed, *CLAIM_MAIN[c]) for c in matrix.claims]
+    return SeedCheck(
+        profile=profile, seeds=matrix.seeds, part_seeds=len(pvf.seeds(profile)), claims=matrix.claims,
+        main=matrix.main, variants=matrix.variants, headline=matrix.headline,
+        holds=np.column_stack([matrix.holds[:, h], [float(bool(predicates[c](every_seed))) for c in matrix.claims]]),
+        main_ratio=np.column_stack([matrix.main_ratio[:, h], [r for _, r in on_all]]),
+        main_converged=np.column_stack([matrix.main_converged[:, h], [c for c, _ in on_all]]),
+        kept=kept,
+    )
+
+
 def _main_label(claim: str) -> str:
     if claim not in CLAIM_MAIN:
         return ""
@@ -356,3 +437,5 @@ register_figure("pvf/ablation", title="Claims C5, C8-C21 under the unstated choi
 register_figure("pvf/ablation-performance", title="Final performance / optimum of every ablated experiment",
                 notebook=NOTEBOOK, plot=plotting_pvf.plot_ablation_performance)(
     lambda profile=None: claim_matrix(profile))
+register_figure("pvf/ablation-seeds", title="What the ablation's fewer seeds change in its verdicts",
+                notebook=NOTEBOOK, plot=plotting_pvf.plot_ablation_seeds)(seed_check)
