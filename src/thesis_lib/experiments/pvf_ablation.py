@@ -17,6 +17,7 @@ seeds exactly as :func:`~thesis_lib.experiments.pvf.transfer_run` does (the head
 reproduces the headline run bit for bit), builds the unsymmetrised graph once and derives the three
 symmetrisations' PVFs from it. :func:`claim_matrix` judges claims C5 and C8-C21 under every variant
 with the predicates of the Part's ledger (:func:`~thesis_lib.experiments.pvf.claim_predicates`).
+:func:`seed_check` measures what running the ablation on fewer seeds than the headline runs changes.
 """
 
 from __future__ import annotations
