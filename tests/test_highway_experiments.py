@@ -52,6 +52,19 @@ def test_fqi_experiment_repeats_exactly_and_respects_eq_3_5() -> None:
     assert first.animation_gif[:6] == b"GIF89a"
 
 
+def test_an_extra_seed_of_batch_r_is_batch_r_under_that_seed() -> None:
+    """fqi_seed_run under the main experiment's seed gives the main curve at the checkpoints exactly,
+    so the seeds of Fig 5.5a differ only by their seed."""
+    config = replace(TINY, fqi_iterations=6)
+    assert highway.seed_checkpoints(config) == (5, 6) and highway.seed_checkpoints(TINY) == (2,)
+    main = highway.fqi_experiment_run(config, 3).random
+    runs = highway.fqi_seed_run(config, 3)
+    assert runs.shape == (2, config.eval_runs)
+    np.testing.assert_array_equal(runs.mean(axis=1), main.mean[[4, 5]])
+    np.testing.assert_array_equal(highway.fqi_final_run(config, 3), main.final_runs_mph)
+    assert not np.array_equal(highway.fqi_seed_run(config, 4), runs)
+
+
 def test_protocol_rejects_partial_runs_and_bad_epsilon() -> None:
     with pytest.raises(ValueError, match="batch_transitions"):
         replace(TINY, batch_transitions=100)

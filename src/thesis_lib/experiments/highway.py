@@ -10,6 +10,7 @@ One function per figure or table, each returning plain data:
 - :func:`baselines`: the fixed policies under the game's protocol (claim C14);
 - :func:`fqi_experiment`: batches R (random) and E (epsilon-greedy around the recovered policy),
   FQI with extra-trees on both, evaluated at every iteration (Figs 5.5 and 5.6; C1, C4-C6);
+- :func:`batch_r_seeds`: batch R over several seeds, evaluated at every fifth iteration (Fig 5.5a);
 - :func:`dqn_experiment`: DT-DQN's learning curve (C3, C15) and the Fig 5.3 network;
 - :func:`data_efficiency`: FQI and DQN at equal numbers of transitions (C2);
 - :func:`tree_families`: FQI with each tree family of sec. 3.3 (C7, C12);
@@ -274,7 +275,8 @@ def fqi_experiment_run(config: ProtocolConfig, seed: int) -> FQIExperiment:
 
 
 def fqi_experiment(profile: str | None = None) -> FQIExperiment:
-    """The cached FQI experiment under ``profile`` (one seed; see the chapter for the budget)."""
+    """The cached FQI experiment under ``profile``: one seed, every iterate evaluated (the other seeds
+    of batch R are :func:`batch_r_seeds`; see the chapter for the budget)."""
     return run_jobs(fqi_experiment_run, [(protocol(profile), BASE_SEED)], desc="FQI experiment")[0]
 
 
@@ -285,13 +287,16 @@ class Fig55:
     experiment: FQIExperiment
     baselines: dict[str, np.ndarray]
     dqn_mean: float
+    batch_r_seeds: BatchRSeeds
 
 
 @register_figure("highway/fig-5.5", title="FQI with extra-trees: mean speed over iterations, batches R and E",
                  notebook=NOTEBOOK_FQI, plot=plotting.plot_fqi_iterations)
 def fig_5_5(profile: str | None = None) -> Fig55:
-    """Fig 5.5 (a, b): FQI over iterations on both batches, with do-nothing, random and DT-DQN."""
-    return Fig55(fqi_experiment(profile), baselines(profile), float(dqn_experiment(profile).final_runs_mph.mean()))
+    """Fig 5.5 (a, b): FQI over iterations on both batches, with do-nothing, random and DT-DQN, and
+    batch R over several seeds."""
+    return Fig55(fqi_experiment(profile), baselines(profile), float(dqn_experiment(profile).final_runs_mph.mean()),
+                 batch_r_seeds(profile))
 
 
 @register_figure("highway/fig-5.6", title="Reward distributions of batch R and batch E",
@@ -498,12 +503,60 @@ def sb3_reference(profile: str | None = None) -> np.ndarray:
 # --- data efficiency (C2) ------------------------------------------------------------------------------
 
 
+def _random_batch_fqi(config: ProtocolConfig, seed: int, evaluate_at: tuple[int, ...]) -> np.ndarray:
+    """FQI on a pure-random batch of ``config.batch_transitions``, collected and fitted as batch R of
+    :func:`fqi_experiment_run` is under the same seed: per-run mph of the greedy policy of the iterates
+    ``evaluate_at`` (1-based), shape ``(len(evaluate_at), eval_runs)``, on the evaluation runs of Fig 5.5."""
+    batch = collect_batch(dt.fixed_policy("random", seed=seed), config.env, config.batch_transitions, seed)
+    scores: dict[int, np.ndarray] = {}
+
+    def evaluate(n: int, q_function: QFunction) -> None:
+        if n in evaluate_at:
+            scores[n] = dt.evaluate(GreedyQ(q_function), config.env, runs=config.eval_runs).runs_mph
+
+    fitted_q_iteration(batch, _regressors(config, seed), n_actions=len(dt.ACTIONS), gamma=config.gamma,
+                       n_iterations=config.fqi_iterations, callback=evaluate)
+    return np.array([scores[n] for n in evaluate_at])
+
+
 def fqi_final_run(config: ProtocolConfig, seed: int) -> np.ndarray:
     """FQI on a random batch of ``config.batch_transitions``: per-run mph of the last iterate."""
-    batch = collect_batch(dt.fixed_policy("random", seed=seed), config.env, config.batch_transitions, seed)
-    result = fitted_q_iteration(batch, _regressors(config, seed), n_actions=len(dt.ACTIONS), gamma=config.gamma,
-                                n_iterations=config.fqi_iterations)
-    return dt.evaluate(GreedyQ(result.q_function), config.env, runs=config.eval_runs).runs_mph
+    return _random_batch_fqi(config, seed, (config.fqi_iterations,))[0]
+
+
+#: The extra seeds of batch R evaluate every SEED_EVAL_EVERY-th iterate, and the last.
+SEED_EVAL_EVERY = 5
+
+
+def seed_checkpoints(config: ProtocolConfig) -> tuple[int, ...]:
+    """The FQI iterations at which the extra seeds of batch R are evaluated."""
+    return tuple(sorted({*range(SEED_EVAL_EVERY, config.fqi_iterations + 1, SEED_EVAL_EVERY), config.fqi_iterations}))
+
+
+def fqi_seed_run(config: ProtocolConfig, seed: int) -> np.ndarray:
+    """Batch R of Fig 5.5a under another seed: per-run mph at each of :func:`seed_checkpoints`."""
+    return _random_batch_fqi(config, seed, seed_checkpoints(config))
+
+
+def batch_r_seed_jobs(profile: str | None = None) -> list[tuple[ProtocolConfig, int]]:
+    """The seeds of batch R beyond the main experiment's, as many as make the profile's ``seeds``."""
+    return [(protocol(profile), seed) for seed in spawn_seeds(BASE_SEED + 29, budget("highway", profile)["seeds"] - 1)]
+
+
+@dataclass(frozen=True)
+class BatchRSeeds:
+    """FQI on batch R over several seeds (the main experiment's first) at :func:`seed_checkpoints`."""
+
+    iterations: np.ndarray  # (checkpoints,) 1-based
+    means: np.ndarray  # (seeds, checkpoints): each seed's mean speed over the evaluation runs (mph)
+
+
+def batch_r_seeds(profile: str | None = None) -> BatchRSeeds:
+    """The main experiment's batch R at the checkpoints, and the extra seeds' runs (cached)."""
+    iterations = np.array(seed_checkpoints(protocol(profile)))
+    main = fqi_experiment(profile).random.mean[iterations - 1]
+    extra = run_jobs(fqi_seed_run, batch_r_seed_jobs(profile), desc="FQI on batch R, more seeds")
+    return BatchRSeeds(iterations, np.array([main, *(runs.mean(axis=1) for runs in extra)]))
 
 
 def size_jobs(profile: str | None = None) -> list[tuple[ProtocolConfig, int]]:
@@ -527,13 +580,13 @@ class DataEfficiency:
 @register_figure("highway/data-efficiency", title="FQI against DQN at equal numbers of transitions",
                  notebook=NOTEBOOK_CLAIMS, plot=plotting.plot_data_efficiency)
 def data_efficiency(profile: str | None = None) -> DataEfficiency:
-    """FQI (random batches of a quarter and a half of the main size over several seeds, and the main
-    experiment's batch R; the last iterate) against DT-DQN's curves, with SB3's DQN and the baselines."""
+    """FQI (random batches of a quarter and a half of the main size, and batch R at the main size, each
+    over several seeds; the last iterate) against DT-DQN's curves, with SB3's DQN and the baselines."""
     jobs = size_jobs(profile)
     runs = run_jobs(fqi_final_run, jobs, desc="FQI by batch size")
     sizes = sorted({config.batch_transitions for config, _ in jobs})
     means = [np.array([r.mean() for (config, _), r in zip(jobs, runs) if config.batch_transitions == n]) for n in sizes]
-    means.append(np.array([fqi_experiment(profile).random.final_runs_mph.mean()]))
+    means.append(batch_r_seeds(profile).means[:, -1])  # the main size: batch R over its seeds
     base = baselines(profile)
     return DataEfficiency(
         fqi_transitions=np.array([*sizes, protocol(profile).batch_transitions]), fqi_means=means,
@@ -776,6 +829,7 @@ def precompute(profile: str | None = None) -> int:
     calls = [
         (fqi_experiment_run, protocol(profile), BASE_SEED),
         *((dqn_run, config, seed) for config, seed in dqn_jobs(profile)),
+        *((fqi_seed_run, config, seed) for config, seed in batch_r_seed_jobs(profile)),
         *((highway_env_check.cross_check_run, job, seed) for job, seed in highway_env_check.jobs(profile)),
         (sb3_run, sb3_config(profile), BASE_SEED),
         *((fqi_final_run, config, seed) for config, seed in size_jobs(profile)),
