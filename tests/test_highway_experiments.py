@@ -57,12 +57,42 @@ def test_an_extra_seed_of_batch_r_is_batch_r_under_that_seed() -> None:
     so the seeds of Fig 5.5a differ only by their seed."""
     config = replace(TINY, fqi_iterations=6)
     assert highway.seed_checkpoints(config) == (5, 6) and highway.seed_checkpoints(TINY) == (2,)
-    main = highway.fqi_experiment_run(config, 3).random
+    experiment = highway.fqi_experiment_run(config, 3)
+    main = experiment.random
     runs = highway.fqi_seed_run(config, 3)
     assert runs.shape == (2, config.eval_runs)
     np.testing.assert_array_equal(runs.mean(axis=1), main.mean[[4, 5]])
     np.testing.assert_array_equal(highway.fqi_final_run(config, 3), main.final_runs_mph)
-    assert not np.array_equal(highway.fqi_seed_run(config, 4), runs)
+    other = highway.fqi_seed_run(config, 4)
+    assert not np.array_equal(other, runs)
+    # Fig 5.5 marks the seeds of batch R only when there is more than the main one
+    import matplotlib.pyplot as plt
+
+    from thesis_lib import plotting_highway
+
+    levels = {"noop": np.array([50.0]), "random": np.array([55.0])}
+    for means, marked in ((main.mean[[4, 5]][None], False), (np.stack([main.mean[[4, 5]], other.mean(1)]), True)):
+        data = highway.Fig55(experiment, levels, 60.0, highway.BatchRSeeds(np.array([5, 6]), means))
+        fig = plotting_highway.plot_fqi_iterations(data)
+        labels = fig.axes[0].get_legend_handles_labels()[1]
+        assert any("over 2 seeds" in label for label in labels) is marked
+        plt.close(fig)
+
+
+def test_batch_r_seeds_put_the_main_seed_first(monkeypatch) -> None:
+    from types import SimpleNamespace
+
+    budgets = {**highway.budget("highway", "smoke"), "batch_r_seeds": 3}
+    monkeypatch.setattr(highway, "budget", lambda part, profile=None: budgets)
+    jobs = highway.batch_r_seed_jobs("smoke")
+    assert len(jobs) == 2 and len({seed for _, seed in jobs}) == 2 and highway.BASE_SEED not in {s for _, s in jobs}
+    main = SimpleNamespace(random=SimpleNamespace(mean=np.arange(1.0, 4.0)))  # iterates 1..3
+    monkeypatch.setattr(highway, "fqi_experiment", lambda profile=None: main)
+    monkeypatch.setattr(highway, "run_jobs", lambda f, jobs, desc=None: [np.full((1, 4), 10.0 * (i + 1))
+                                                                         for i, _ in enumerate(jobs)])
+    seeds = highway.batch_r_seeds("smoke")  # the smoke protocol runs 3 iterations: one checkpoint, the last
+    np.testing.assert_array_equal(seeds.iterations, [3])
+    np.testing.assert_array_equal(seeds.means, [[3.0], [10.0], [20.0]])
 
 
 def test_protocol_rejects_partial_runs_and_bad_epsilon() -> None:

@@ -55,9 +55,10 @@ def plot_fqi_iterations(data: Any) -> plt.Figure:
         ax.set_xlabel("FQI iteration")
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     seeds = data.batch_r_seeds
-    mean, low, high = mean_ci(seeds.means)
-    axes[0].errorbar(seeds.iterations, mean, yerr=[mean - low, high - mean], fmt="s", markersize=5, capsize=3,
-                     color="#E69F00", label=f"batch R over {len(seeds.means)} seeds: mean, 95% CI")
+    if len(seeds.means) > 1:  # the profile runs batch R under more seeds than the main one
+        mean, low, high = mean_ci(seeds.means)
+        axes[0].errorbar(seeds.iterations, mean, yerr=[mean - low, high - mean], fmt="s", markersize=5,
+                         capsize=3, color="#E69F00", label=f"batch R over {len(seeds.means)} seeds: mean, 95% CI")
     axes[0].set_ylabel(f"mean speed (mph), {len(exp.random.final_runs_mph)} runs")
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8)

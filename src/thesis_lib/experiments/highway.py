@@ -539,8 +539,9 @@ def fqi_seed_run(config: ProtocolConfig, seed: int) -> np.ndarray:
 
 
 def batch_r_seed_jobs(profile: str | None = None) -> list[tuple[ProtocolConfig, int]]:
-    """The seeds of batch R beyond the main experiment's, as many as make the profile's ``seeds``."""
-    return [(protocol(profile), seed) for seed in spawn_seeds(BASE_SEED + 29, budget("highway", profile)["seeds"] - 1)]
+    """The seeds of batch R beyond the main experiment's, as many as make the profile's ``batch_r_seeds``."""
+    n = budget("highway", profile)["batch_r_seeds"]
+    return [(protocol(profile), seed) for seed in spawn_seeds(BASE_SEED + 29, n - 1)]
 
 
 @dataclass(frozen=True)
