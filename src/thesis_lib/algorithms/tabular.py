@@ -478,18 +478,15 @@ def inverse_hitting_times_of(mdp: FiniteMDP, policies, horizon: int = 1000) -> n
 
 
 def _can_hit(Q: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
-    """Which states of the sub-stochastic chain ``Q`` can reach a terminal state (``b > 0``) at all:
-    a breadth-first search from the terminal side over the reversed edges."""
-    from scipy.sparse.csgraph import breadth_first_order
-
-    n = len(b)
-    sink = sp.csr_matrix((np.ones(int((b > 0).sum())), (np.zeros(int((b > 0).sum()), dtype=int),
-                                                       np.flatnonzero(b > 0))), shape=(1, n + 1))
-    reverse = sp.vstack([sp.hstack([(Q.T != 0).astype(float), sp.csr_matrix((n, 1))]), sink], format="csr")
-    reached = breadth_first_order(reverse, n, directed=True, return_predecessors=False)
-    keep = np.zeros(n + 1, dtype=bool)
-    keep[reached] = True
-    return keep[:n]
+    """Which states of the sub-stochastic chain ``Q`` can reach a terminal state at all: those with
+    ``b > 0``, then every state with an edge into the set, until it stops growing."""
+    edges = (Q != 0).astype(float)
+    can = b > 0
+    while True:
+        grown = can | (edges @ can > 0)
+        if (grown == can).all():
+            return can
+        can = grown
 
 
 def mean_inverse_hitting_time(mdp: FiniteMDP, policy: np.ndarray, *, horizon: int = 1000) -> float:
