@@ -1,8 +1,9 @@
-"""Command line: ``python -m thesis_lib {list, reproduce, claims}``.
+"""Command line: ``python -m thesis_lib {list, reproduce, claims, store}``.
 
 - ``list``: every registered figure id with the notebook that shows it;
 - ``reproduce ID [--profile P] [--out DIR]``: regenerate one figure as PNG (and its data as JSON);
-- ``claims [--part PART] [--profile P] [--json]``: print the claims ledger.
+- ``claims [--part PART] [--profile P] [--json]``: print the claims ledger;
+- ``store NAME``: compute a stored reference run (:mod:`thesis_lib.references`) and write its file.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from thesis_lib import registry
+from thesis_lib import references, registry
 from thesis_lib.profiles import PROFILES
 
 
@@ -26,6 +27,8 @@ def _parser() -> argparse.ArgumentParser:
     claims.add_argument("--part", help="only this part's claims (e.g. background)")
     claims.add_argument("--profile", help=f"one of {', '.join(PROFILES)}")
     claims.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    store = commands.add_parser("store", help="compute a stored reference run and write its JSON file (long)")
+    store.add_argument("name", help="a stored run, e.g. highway-thesis-scale (see `list`)")
     return parser
 
 
@@ -37,9 +40,13 @@ def main(argv: list[str] | None = None) -> int:
             width = max(len(i) for i in registry.FIGURES)
             for id, spec in sorted(registry.FIGURES.items()):
                 print(f"{id.ljust(width)}  {spec.notebook}  {spec.title}")
+            for name, stored in sorted(references.STORED.items()):
+                print(f"{('stored: ' + name).ljust(width)}  {stored.notebook}  (`store {name}` recomputes it)")
         elif args.command == "reproduce":
             png, data = registry.reproduce(args.id, profile=args.profile, out_dir=args.out)
             print(f"wrote {png}\nwrote {data}")
+        elif args.command == "store":
+            print(f"wrote {references.store(args.name)}")
         else:
             ledger = registry.ledger(args.part, profile=args.profile)
             print(ledger.to_json() if args.json else ledger.to_text())

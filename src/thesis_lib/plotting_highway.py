@@ -65,6 +65,32 @@ def plot_fqi_iterations(data: Any) -> plt.Figure:
     return fig
 
 
+def plot_scale_comparison(data: Any) -> plt.Figure:
+    """Fig 5.5 at this build's scale and at the thesis scale (the stored run): mean speed over
+    iterations, band of one standard deviation over runs; batch R's seeds as a 95% interval."""
+    use_style()
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.6), sharey=True, layout="constrained")
+    for scale, colour, shift in ((data.build, "#0072B2", -0.15), (data.thesis, "#D55E00", 0.15)):
+        for ax, curve in ((axes[0], scale.batch_r), (axes[1], scale.batch_e)):
+            it = curve.iterations
+            ax.plot(it, curve.mean, color=colour, label=f"{scale.label}: mean over runs")
+            ax.fill_between(it, curve.mean - curve.sd, curve.mean + curve.sd, color=colour, alpha=0.15, linewidth=0)
+            ax.plot([curve.best_iteration], [curve.heldout_mean], marker="*", markersize=11, color=colour,
+                    linestyle="none", label=f"{scale.label}: best iterate, held-out runs")
+        seeds = scale.seeds
+        if len(seeds.means) > 1:
+            mean, low, high = mean_ci(seeds.means)
+            axes[0].errorbar(seeds.iterations + shift, mean, yerr=[mean - low, high - mean], fmt="s", markersize=4,
+                             capsize=3, color=colour, label=f"{scale.label}: {len(seeds.means)} seeds, mean, 95% CI")
+    for ax, title in ((axes[0], "(a) batch R"), (axes[1], "(b) batch E")):
+        ax.set_title(title)
+        ax.set_xlabel("FQI iteration")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    axes[0].set_ylabel("mean speed (mph); band: ± 1 sd over runs")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8)
+    return fig
+
+
 def plot_batch_rewards(exp: Any) -> plt.Figure:
     """Fig 5.6 (a, b): the distribution of the rewards (mph) in batch R and batch E, same bins."""
     use_style()

@@ -53,16 +53,13 @@ def plot_training(curves: dict[str, Any]) -> plt.Figure:
 
 def _rates_with_ci(evals: list[Any], outcome: str) -> tuple[float, float, float]:
     """Mean rate over seeds and a 95% interval: bootstrap over seeds, or Wilson over episodes for one seed."""
-    from thesis_lib.stats import mean_ci
+    from thesis_lib.stats import mean_ci, wilson_interval
 
     rates = np.array([e.rate(outcome) for e in evals])
     if len(rates) > 1:
         mean, low, high = mean_ci(rates)
         return float(mean), float(low), float(high)
-    n, p, z = len(evals[0].outcome), float(rates[0]), 1.96
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return p, centre - half, centre + half
+    return float(rates[0]), *wilson_interval(float(rates[0]), len(evals[0].outcome))
 
 
 def _outcome_bars(ax: plt.Axes, groups: list[str], evals: dict[str, list[Any]]) -> None:
@@ -162,10 +159,11 @@ def plot_reference(ref: Any) -> plt.Figure:
 def plot_ablations(results: Any) -> plt.Figure:
     """E0 outcomes and path quality of every ablation, and their evaluation curves while training."""
     use_style()
-    names = list(results.runs)
+    names = results.names
+    labels = [f"{name} *" if name in results.stored else name for name in names]
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
     bars, quality, curves = axes
-    _outcome_bars(bars, names, {name: results.evals[(name, "E0")] for name in names})
+    _outcome_bars(bars, labels, {label: results.evals[(name, "E0")] for label, name in zip(labels, names)})
     bars.set_title("E0 outcomes")
     bars.legend(fontsize=8)
     x = np.arange(len(names))
@@ -174,12 +172,12 @@ def plot_ablations(results: Any) -> plt.Figure:
                       for e in results.evals[(n, "E0")]]) for n in names]
     quality.bar(x - 0.2, clearance, 0.4, label="mean clearance (m)", color="#56B4E9")
     quality.bar(x + 0.2, ratio, 0.4, label="path / straight line (goals)", color="#E69F00")
-    quality.set_xticks(x, names, rotation=20, ha="right")
+    quality.set_xticks(x, labels, rotation=20, ha="right")
     quality.set_title("path quality on E0")
     quality.legend(fontsize=8)
-    for name in names:
-        c = results.curves()[name]
-        curves.plot(c.eval_steps / 1000, c.eval_success.mean(axis=0), marker="o", markersize=3, label=name)
+    for name, label in zip(names, labels):
+        c = results.curves[name]
+        curves.plot(c.steps / 1000, c.success.mean(axis=0), marker="o", markersize=3, label=label)
     curves.set(xlabel="env steps (thousands)", ylabel="evaluation goal rate", ylim=(-0.02, 1.02),
                title="while training")
     curves.legend(fontsize=7)

@@ -33,6 +33,7 @@ EXPERIMENT_MODULES: tuple[str, ...] = (
     "thesis_lib.experiments.navigation_deploy",
     "thesis_lib.experiments.highway",
     "thesis_lib.experiments.highway_env_check",
+    "thesis_lib.experiments.highway_scale",
 )
 
 

@@ -27,3 +27,12 @@ def mean_ci(
         method="percentile", random_state=np.random.default_rng(seed),
     )
     return mean, result.confidence_interval.low, result.confidence_interval.high
+
+
+def wilson_interval(rate: float, n: int, *, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval (95% for ``z = 1.96``) of a rate observed over ``n`` independent trials."""
+    if n < 1:
+        raise ValueError(f"n must be at least 1, got {n}")
+    centre = (rate + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(rate * (1 - rate) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return float(centre - half), float(centre + half)

@@ -602,7 +602,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     profile = current_profile(profile)
     curves, table = training(profile), evaluations(profile)
     abl, early = ab.ablations(profile), ab.early_exploration(profile)
-    n_seeds, n_ablation = len(curves["laser"].seeds), len(abl.runs["baseline"])
+    n_seeds, n_ablation = len(curves["laser"].seeds), len(abl.evals[("baseline", "E0")])
     counts = (parameter_counts(Actor(NetConfig()))[2], parameter_counts(Critic(NetConfig()))[2])
     finite = all(np.isfinite(c.values["critic_loss"][:, -1]).all() for c in curves.values())
 
@@ -634,8 +634,13 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         return e0(name, lambda e: np.median(e.min_clearance))
 
     def if_run(names: tuple[str, ...], **kwargs) -> ClaimRecord:
-        """``judge(**kwargs)`` (with ``measured`` a thunk) where the ablations ``names`` were run."""
-        if all(name in abl.runs for name in names):
+        """``judge(**kwargs)`` (with ``measured`` a thunk) where the ablations ``names`` were run, by
+        this build or in the stored run (which the measured text then names)."""
+        if all(name in abl.curves for name in names):
+            stored = [name for name in names if name in abl.stored]
+            fmt = kwargs["fmt"]
+            if stored:
+                kwargs["fmt"] = lambda m: f"{fmt(m)}; {', '.join(stored)}: from the stored run {ab.STORED_ABLATIONS}"
             return judge(**{**kwargs, "measured": kwargs["measured"]()})
         return ClaimRecord(kwargs["id"], kwargs["statement"], kwargs["source"], kwargs.get("thesis_value"),
                            f"not run under the {profile} profile: the ablation ({', '.join(names)}) runs where "

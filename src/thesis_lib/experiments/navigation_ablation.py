@@ -6,6 +6,11 @@ DDPG agent per ablation seed with the same budget, and evaluates it deterministi
 fixed E0 episodes (and, where its claim needs it, on E1 or the large arenas of E4). The unchanged
 run, ``baseline``, is trained with the same seeds, so every comparison is at equal experience.
 
+The ``book`` profile trains only the ablations of :data:`REQUIRED` while it builds. The others, a full
+training run each, are the stored run ``navigation-ablations-book`` (:mod:`thesis_lib.references`):
+:func:`stored_ablation_runs` trains and evaluates them with the same code, budget and seeds as the
+build, and :func:`ablations` reads their evaluations beside the runs it trained.
+
 Claim C4 (the Table 5.1 noise keeps the robot moving early in training) concerns the first episodes,
 when the actor is still untrained and epsilon is near 1: :func:`early_exploration` plays those
 episodes with a freshly initialised actor and each exploration rule, without learning.
@@ -22,7 +27,8 @@ from thesis_lib import plotting_navigation as plots
 from thesis_lib.algorithms.ddpg import Actor, Exploration, NetConfig, NoiseConfig, actor_policy, epsilon_at
 from thesis_lib.envs.navigation import MaplessNavEnv, NavConfig, suite
 from thesis_lib.experiments import navigation as nav
-from thesis_lib.profiles import budget
+from thesis_lib.profiles import budget, current_profile
+from thesis_lib.references import StoredRun, load, register_stored
 from thesis_lib.registry import register_figure
 from thesis_lib.runner import run_jobs
 from thesis_lib.seeding import seed_everything, spawn_seeds
@@ -81,17 +87,19 @@ def ablation_names(profile: str | None = None) -> tuple[str, ...]:
     return tuple(ABLATIONS) if budget("navigation", profile)["all_ablations"] else REQUIRED
 
 
-def ablation_jobs(profile: str | None = None) -> list[tuple[str, nav.RunConfig, int]]:
-    """``(ablation name, run config, seed)`` for every ablation the profile runs, and every seed."""
-    return [(name, ablation_config(name, profile), seed) for name in ablation_names(profile)
+def ablation_jobs(profile: str | None = None, names: tuple[str, ...] | None = None
+                  ) -> list[tuple[str, nav.RunConfig, int]]:
+    """``(ablation name, run config, seed)`` for every ablation the profile runs (or ``names``), and every seed."""
+    return [(name, ablation_config(name, profile), seed) for name in (names or ablation_names(profile))
             for seed in ablation_seeds(profile)]
 
 
-def evaluation_jobs(profile: str | None = None) -> list[tuple[str, tuple[nav.EvalJob, int]]]:
-    """E0 (and the claim's extra suites) for every ablation run, on the fixed episodes."""
+def evaluation_jobs(profile: str | None = None, names: tuple[str, ...] | None = None
+                    ) -> list[tuple[str, tuple[nav.EvalJob, int]]]:
+    """E0 (and the claim's extra suites) for every ablation run (or those of ``names``), on the fixed episodes."""
     episodes = budget("navigation", profile)["sweep_episodes"]
     jobs = []
-    for ablation, config, seed in ablation_jobs(profile):
+    for ablation, config, seed in ablation_jobs(profile, names):
         for name in ("E0", *EXTRA_SUITES.get(ablation, ())):
             env = suite(name, sensor="laser", **_carried(config.env))
             jobs.append((ablation, (nav.EvalJob(config, seed, name, env, episodes), nav.EVAL_SEED)))
@@ -106,28 +114,104 @@ def _carried(env: NavConfig) -> dict:
 
 
 @dataclass(frozen=True)
+class EvalCurve:
+    """The deterministic evaluations made while training, one row per seed."""
+
+    steps: np.ndarray
+    success: np.ndarray  # (seeds, evaluations)
+
+
+@dataclass(frozen=True)
 class AblationResults:
-    """``runs[name]``: the training runs; ``evals[(name, suite)]``: one evaluation per seed."""
+    """``evals[(name, suite)]``: one evaluation per seed; ``curves[name]``: the evaluations while training.
 
-    runs: dict[str, list[nav.TrainRun]]
+    ``stored`` names the ablations read from the stored run (``provenance`` says where it comes from)
+    rather than trained by this build.
+    """
+
     evals: dict[tuple[str, str], list[nav.Evaluation]]
+    curves: dict[str, EvalCurve]
     claims: dict[str, str]
+    stored: tuple[str, ...] = ()
+    provenance: str = ""
 
-    def curves(self) -> dict[str, nav.TrainingCurves]:
-        return {name: nav.training_curves(runs) for name, runs in self.runs.items()}
+    @property
+    def names(self) -> list[str]:
+        return list(self.curves)
+
+
+STORED_ABLATIONS = "navigation-ablations-book"
+STORED_PROFILE = "book"
+
+
+def stored_names() -> tuple[str, ...]:
+    """The ablations the stored run holds: those the ``book`` profile does not train while it builds."""
+    return tuple(name for name in ABLATIONS if name not in ablation_names(STORED_PROFILE))
+
+
+def stored_config() -> dict:
+    """What the stored run runs: each ablation's training run and seed, and its evaluations."""
+    return {"runs": ablation_jobs(STORED_PROFILE, stored_names()),
+            "evaluations": evaluation_jobs(STORED_PROFILE, stored_names())}
+
+
+def _eval_curve(runs: list[nav.TrainRun]) -> EvalCurve:
+    evaluations = [run.result.evaluations for run in runs]
+    return EvalCurve(np.asarray(evaluations[0]["step"]), np.array([e["success_rate"] for e in evaluations]))
+
+
+def _trained(profile: str | None, names: tuple[str, ...]) -> tuple[dict, dict]:
+    """Train and evaluate the ablations ``names`` (cached): their curves and their evaluations."""
+    jobs = ablation_jobs(profile, names)
+    runs = nav.grouped([name for name, _, _ in jobs], run_jobs(
+        nav.train_run, [(config, seed) for _, config, seed in jobs], desc="DDPG ablations"))
+    eval_jobs = evaluation_jobs(profile, names)
+    evals = nav.grouped([(name, job.suite) for name, (job, _) in eval_jobs], run_jobs(
+        nav.evaluate_run, [job for _, job in eval_jobs], desc="ablation evaluations"))
+    return {name: _eval_curve(r) for name, r in runs.items()}, evals
+
+
+@register_stored(STORED_ABLATIONS, notebook=NOTEBOOK, config=stored_config)
+def stored_ablation_runs() -> dict:
+    """The ablations the book profile does not train while building, trained and evaluated at that
+    profile (five runs of 30,000 steps, one of them at the wider widths: about 20 minutes on two cores)."""
+    from thesis_lib.runner import warm_cache
+
+    warm_cache([(nav.train_run, config, seed) for _, config, seed in ablation_jobs(STORED_PROFILE, stored_names())],
+               desc="stored ablations")
+    curves, evals = _trained(STORED_PROFILE, stored_names())
+    return {"curves": {name: {"steps": c.steps, "success": c.success} for name, c in curves.items()},
+            "evals": [{"name": name, "suite": suite, "seeds": [dataclasses.asdict(e) for e in per_seed]}
+                      for (name, suite), per_seed in evals.items()]}
+
+
+def _from_stored(run: StoredRun) -> tuple[dict, dict]:
+    curves = {name: EvalCurve(run.array("curves", name, "steps"), run.array("curves", name, "success"))
+              for name in run.data["curves"]}
+    fields = [f.name for f in dataclasses.fields(nav.Evaluation)]
+    evals = {(e["name"], e["suite"]): [nav.Evaluation(**{f: _restored(s[f]) for f in fields}) for s in e["seeds"]]
+             for e in run.data["evals"]}
+    return curves, evals
+
+
+def _restored(values: list) -> np.ndarray:
+    """A stored per-episode list as the array it was (JSON keeps NaN as ``None``)."""
+    return np.array(values, dtype=float) if any(v is None for v in values) else np.array(values)
 
 
 @register_figure("navigation/ablations", title="Ablations of the design choices: E0 outcomes and path quality",
                  notebook=NOTEBOOK, plot=plots.plot_ablations)
 def ablations(profile: str | None = None) -> AblationResults:
-    """Train and evaluate every ablation (cached)."""
-    jobs = ablation_jobs(profile)
-    runs = nav.grouped([name for name, _, _ in jobs], run_jobs(
-        nav.train_run, [(config, seed) for _, config, seed in jobs], desc="DDPG ablations"))
-    eval_jobs = evaluation_jobs(profile)
-    evals = nav.grouped([(name, job.suite) for name, (job, _) in eval_jobs], run_jobs(
-        nav.evaluate_run, [job for _, job in eval_jobs], desc="ablation evaluations"))
-    return AblationResults(runs, evals, {name: claim for name, (claim, _) in ABLATIONS.items()})
+    """Train and evaluate every ablation the profile runs (cached); under the ``book`` profile, read
+    the others from the stored run."""
+    curves, evals = _trained(profile, ablation_names(profile))
+    stored, provenance = (), ""
+    if current_profile(profile) == STORED_PROFILE and stored_names():
+        run = load(STORED_ABLATIONS)
+        more_curves, more_evals = _from_stored(run)
+        curves, evals, stored, provenance = {**curves, **more_curves}, {**evals, **more_evals}, tuple(more_curves), \
+            run.describe()
+    return AblationResults(evals, curves, {name: claim for name, (claim, _) in ABLATIONS.items()}, stored, provenance)
 
 
 # --- claim C4: the first episodes of training -------------------------------------------------------

@@ -1,0 +1,111 @@
+"""Stored reference runs: the JSON round trip, the staleness check, and every shipped stored run."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from thesis_lib import cli, references, registry
+from thesis_lib.envs import deeptraffic as dt
+from thesis_lib.experiments import highway, highway_scale
+from thesis_lib.experiments import navigation as nav
+from thesis_lib.experiments import navigation_ablation as ab
+
+
+@dataclasses.dataclass(frozen=True)
+class _Config:
+    size: int = 3
+    sizes: tuple[int, ...] = (1, 2)
+
+
+@pytest.fixture
+def toy(monkeypatch, tmp_path):
+    """A stored run ``toy`` registered for the test, whose configuration the test can change."""
+    current = {"config": _Config()}
+    monkeypatch.setitem(references.STORED, "toy", references.StoredSpec(
+        "toy", "notebooks/none.md", lambda: {"curve": np.array([1.5, np.nan]), "n": np.int64(4)},
+        lambda: current["config"]))
+    return current, tmp_path
+
+
+def test_jsonable_turns_dataclasses_tuples_and_numpy_into_json_data():
+    value = {"config": _Config(), "x": np.arange(3), "y": (np.float32(0.5), float("nan"), float("inf"))}
+    assert references.jsonable(value) == {"config": {"size": 3, "sizes": [1, 2]}, "x": [0, 1, 2],
+                                          "y": [0.5, None, "inf"]}
+    json.dumps(references.jsonable(value), allow_nan=False)
+
+
+def test_a_stored_run_round_trips_with_its_provenance(toy):
+    _, directory = toy
+    written = references.store("toy", directory=directory)
+    run = references.load("toy", directory=directory)
+    assert written == directory / "toy.json"
+    np.testing.assert_array_equal(run.array("curve"), [1.5, np.nan])
+    assert run.data["n"] == 4 and run.config == {"size": 3, "sizes": [1, 2]}
+    assert run.provenance["command"] == "python -m thesis_lib store toy"
+    assert run.provenance["library"].startswith("0.") and run.provenance["wall_time_s"] >= 0
+    assert "this build read it" in run.describe()
+
+
+def test_a_stored_run_of_another_configuration_is_stale_and_says_where(toy):
+    current, directory = toy
+    with pytest.raises(references.StaleReference, match="missing.*python -m thesis_lib store toy"):
+        references.load("toy", directory=directory)
+    references.store("toy", directory=directory)
+    current["config"] = _Config(sizes=(1, 5))
+    with pytest.raises(references.StaleReference, match=r"differs at sizes\[1\].*store toy"):
+        references.load("toy", directory=directory)
+    with pytest.raises(ValueError, match="unknown stored run 'nope'.*toy"):
+        references.load("nope", directory=directory)
+
+
+def test_the_command_line_lists_stored_runs_and_refuses_an_unknown_one(capsys):
+    assert cli.main(["store", "no-such-run"]) == 2
+    assert "unknown stored run" in capsys.readouterr().err
+    assert cli.main(["list"]) == 0
+    assert "stored: highway-thesis-scale" in capsys.readouterr().out
+
+
+def test_every_stored_run_matches_the_configuration_the_library_runs_now():
+    registry.load()
+    assert set(references.STORED) >= {highway_scale.REFERENCE, ab.STORED_ABLATIONS}
+    for name in references.STORED:
+        run = references.load(name)  # raises StaleReference otherwise
+        assert run.provenance["wall_time_s"] > 0
+
+
+def test_the_stored_thesis_scale_run_has_its_protocol_sizes_and_repeats_its_batch():
+    run = references.load(highway_scale.REFERENCE)
+    config = highway.protocol("thesis")
+    assert len(run.array("batch_r", "mean")) == len(run.array("batch_e", "mean")) == config.fqi_iterations
+    assert run.array("seed_means").shape == (5, len(highway.seed_checkpoints(config)))
+    # the same seed gives the same batch R today: the simulator and its seeding have not moved
+    batch = highway.collect_batch(dt.fixed_policy("random", seed=highway.BASE_SEED), config.env,
+                                  config.batch_transitions, highway.BASE_SEED)
+    assert float(batch.rewards.mean()) == run.data["rewards_r_mean"]
+
+
+def test_stored_evaluations_come_back_as_the_arrays_they_were():
+    live = nav.Evaluation(np.array(["goal", "timeout"]), np.array([12, 500]), np.array([90.5, -3.0]),
+                          np.array([4.0, 6.0]), np.array([1.2, np.nan]), np.array([0.4, 0.9]), np.array([1.0, 1.5]),
+                          np.array([False, True]), np.array([False, True]), np.array([0.5, 0.1]), np.array([0.2, 0.3]))
+    stored = json.loads(json.dumps(references.jsonable(dataclasses.asdict(live))))
+    back = nav.Evaluation(**{k: ab._restored(v) for k, v in stored.items()})
+    for field in dataclasses.fields(nav.Evaluation):
+        a, b = getattr(live, field.name), getattr(back, field.name)
+        assert a.dtype.kind == b.dtype.kind, field.name
+        np.testing.assert_array_equal(a, b)
+    assert back.rate("timeout") == 0.5
+
+
+def test_the_book_profile_reads_the_ablations_it_does_not_train_from_the_stored_run(monkeypatch):
+    trained = ab._trained
+    monkeypatch.setattr(ab, "_trained", lambda profile, names: trained("smoke", names))  # no book-size training
+    results = ab.ablations("book")
+    assert results.stored == ab.stored_names() == ("no shaping", "contact termination", "fixed layout",
+                                                   "no normalisation", "wider networks")
+    assert results.names == [*ab.REQUIRED, *ab.stored_names()]
+    assert ("contact termination", "E1") in results.evals and "stored run" in results.provenance
+    episodes = {len(e.outcome) for name in ab.stored_names() for e in results.evals[(name, "E0")]}
+    assert episodes == {ab.budget("navigation", "book")["sweep_episodes"]}

@@ -1,0 +1,26 @@
+"""The book's statistics: bootstrap intervals over seeds, Wilson intervals over episodes."""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from thesis_lib.stats import mean_ci, wilson_interval
+
+
+def test_wilson_interval_matches_scipys_binomial_test():
+    for successes, n in ((50, 100), (0, 20), (19, 20), (7, 200)):
+        expected = stats.binomtest(successes, n).proportion_ci(confidence_level=0.95, method="wilson")
+        assert wilson_interval(successes / n, n) == pytest.approx((expected.low, expected.high), abs=2e-4)
+    with pytest.raises(ValueError, match="n must be at least 1"):
+        wilson_interval(0.5, 0)
+
+
+def test_mean_ci_brackets_the_mean_and_collapses_for_one_seed():
+    samples = np.random.default_rng(0).normal(10.0, 1.0, size=(30, 2))
+    mean, low, high = mean_ci(samples)
+    assert np.all(low < mean) and np.all(mean < high)
+    assert np.all(high - low < 1.2)  # about 4 standard errors of 1/sqrt(30)
+    one = mean_ci(samples[:1])
+    np.testing.assert_array_equal(one[1], one[0])
+    with pytest.raises(ValueError, match="level"):
+        mean_ci(samples, level=1.5)
