@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from thesis_lib.claims import Verdict
+from thesis_lib.envs.navigation import DiscreteActions, MaplessNavEnv, discrete_action_grid
 from thesis_lib.experiments import navigation as nav
 from thesis_lib.experiments import navigation_ablation as ab
+from thesis_lib.experiments import navigation_discrete as nd
 
 
 def _fake_run(global_steps, outcomes, returns, total_steps=100):
@@ -144,3 +146,46 @@ def test_evaluation_records_the_mean_commands_of_each_episode():
     np.testing.assert_allclose(e.mean_linear, 0.02, rtol=1e-6)
     np.testing.assert_allclose(e.mean_turn, 1.0)
     assert nav.timeout_kinds([e]) == {"stayed in place": 1.0, "circled": 0.0, "wandered": 0.0}
+
+
+def test_the_discrete_action_grid_is_five_turn_rates_by_three_speeds():
+    grid = discrete_action_grid()
+    assert grid.shape == (15, 2) and grid.dtype == np.float32
+    np.testing.assert_array_equal(grid[7], np.float32([0.6, 0.0]))  # action 7: the middle speed, straight ahead
+    np.testing.assert_array_equal(grid[:5, 1], [-1.0, -0.5, 0.0, 0.5, 1.0])
+    with pytest.raises(ValueError, match="linear levels"):
+        discrete_action_grid(linear=(0.5, 1.5))
+
+
+def test_discrete_actions_execute_their_grid_row():
+    config = nav.run_config("smoke").env
+    discrete, continuous = DiscreteActions(MaplessNavEnv(config)), MaplessNavEnv(config)
+    assert discrete.action_space.n == 15
+    discrete.reset(seed=3), continuous.reset(seed=3)
+    for action in (14, 0, 7, 7, 2):
+        got = discrete.step(action)
+        expected = continuous.step(discrete.grid[action])
+        np.testing.assert_array_equal(got[0], expected[0])
+        assert got[1:4] == expected[1:4]
+    with pytest.raises(ValueError, match=r"integer in \[0, 15\)"):
+        discrete.step(15)
+
+
+def test_c14_weighs_goals_and_path_length_and_ignores_paths_without_goals():
+    assert nav.c14_verdict((0.6, 0.4, 1.2, 1.5)) is Verdict.CONFIRMED
+    assert nav.c14_verdict((0.6, 0.4, 1.6, 1.5)) is Verdict.PARTLY
+    assert nav.c14_verdict((0.2, 0.4, 1.6, 1.5)) is Verdict.REFUTED
+    assert nav.c14_verdict((0.3, 0.0, 1.2, np.nan)) is Verdict.CONFIRMED
+    assert nav.c14_verdict((0.0, 0.0, np.nan, np.nan)) is Verdict.NOT_TESTABLE
+
+
+def test_the_discrete_dqn_mirrors_the_main_laser_run_and_is_scored_on_the_ablations_episodes():
+    base = ab.ablation_config("baseline", "smoke")
+    config, seed = nd.jobs("smoke")[0]
+    assert config.env == base.env and seed == ab.ablation_seeds("smoke")[0]
+    assert config.dqn.total_steps == base.agent.total_steps and config.dqn.hidden == (base.agent.net.width,) * 2
+    assert config.dqn.target_network == "hard" and config.dqn.gamma == base.agent.gamma
+    run = nd.discrete_runs("smoke")[0]
+    assert len(run.e0.outcome) == config.eval_episodes == ab.budget("navigation", "smoke")["sweep_episodes"]
+    assert len(run.episode_returns) > 0
+    assert {row["omega (rad/s)"] for row in nd.grid_table(config)} == {-1.0, -0.5, 0.0, 0.5, 1.0}

@@ -29,11 +29,10 @@ def toy(monkeypatch, tmp_path):
     return current, tmp_path
 
 
-def test_jsonable_turns_dataclasses_tuples_and_numpy_into_json_data():
-    value = {"config": _Config(), "x": np.arange(3), "y": (np.float32(0.5), float("nan"), float("inf"))}
-    assert references.jsonable(value) == {"config": {"size": 3, "sizes": [1, 2]}, "x": [0, 1, 2],
-                                          "y": [0.5, None, "inf"]}
-    json.dumps(references.jsonable(value), allow_nan=False)
+def test_stored_data_is_json_with_nan_as_null():
+    value = {"config": _Config(), "x": np.arange(3), "y": (np.float32(0.5), float("nan"))}
+    assert registry.to_jsonable(value) == {"config": {"size": 3, "sizes": [1, 2]}, "x": [0, 1, 2], "y": [0.5, None]}
+    json.dumps(registry.to_jsonable(value), allow_nan=False)
 
 
 def test_a_stored_run_round_trips_with_its_provenance(toy):
@@ -90,7 +89,7 @@ def test_stored_evaluations_come_back_as_the_arrays_they_were():
     live = nav.Evaluation(np.array(["goal", "timeout"]), np.array([12, 500]), np.array([90.5, -3.0]),
                           np.array([4.0, 6.0]), np.array([1.2, np.nan]), np.array([0.4, 0.9]), np.array([1.0, 1.5]),
                           np.array([False, True]), np.array([False, True]), np.array([0.5, 0.1]), np.array([0.2, 0.3]))
-    stored = json.loads(json.dumps(references.jsonable(dataclasses.asdict(live))))
+    stored = json.loads(json.dumps(registry.to_jsonable(dataclasses.asdict(live))))
     back = nav.Evaluation(**{k: ab._restored(v) for k, v in stored.items()})
     for field in dataclasses.fields(nav.Evaluation):
         a, b = getattr(live, field.name), getattr(back, field.name)

@@ -6,7 +6,7 @@ falls below the protocol it reproduces, the chapter has to show what the reducti
 against a larger run. A larger run can take an hour, so it is computed once, by the command
 ``python -m thesis_lib store NAME``, and stored in ``thesis_lib/references/NAME.json`` with
 
-- ``config``: the configuration it ran, in JSON form (:func:`jsonable`);
+- ``config``: the configuration it ran, in JSON form (:func:`thesis_lib.registry.to_jsonable`);
 - ``data``: the numbers the chapter plots;
 - ``provenance``: the commit and library fingerprint that computed it, the date, the machine and the
   wall-clock time.
@@ -19,7 +19,6 @@ book shows it: the build reads it, it does not repeat it.
 
 from __future__ import annotations
 
-import dataclasses
 import datetime
 import json
 import os
@@ -33,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from thesis_lib import registry
 from thesis_lib.runner import library_fingerprint
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "references"
@@ -40,23 +40,6 @@ REFERENCE_DIR = Path(__file__).resolve().parent / "references"
 
 class StaleReference(ValueError):
     """A stored run whose configuration is not the one the library would run now (or that is missing)."""
-
-
-def jsonable(value: Any) -> Any:
-    """``value`` as JSON-ready data: dataclasses as dicts, tuples as lists, numpy values as Python ones."""
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, dict):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return jsonable(value.tolist())
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None if np.isnan(value) else str(value)  # JSON has no NaN or infinity
-    return value
 
 
 @dataclass(frozen=True)
@@ -111,8 +94,6 @@ def register_stored(name: str, *, notebook: str, config: Callable[[], Any]):
 
 def spec(name: str) -> StoredSpec:
     """The registered stored run ``name``; a ``ValueError`` lists the valid names."""
-    from thesis_lib import registry
-
     registry.load()
     if name not in STORED:
         raise ValueError(f"unknown stored run {name!r}; stored runs: {', '.join(sorted(STORED)) or 'none'}")
@@ -148,7 +129,8 @@ def store(name: str, *, directory: Path | None = None) -> Path:
     }
     target = path(name, directory)
     target.parent.mkdir(parents=True, exist_ok=True)
-    record = {"name": name, "config": jsonable(stored.config()), "provenance": provenance, "data": jsonable(data)}
+    record = {"name": name, "config": registry.to_jsonable(stored.config()), "provenance": provenance,
+              "data": registry.to_jsonable(data)}
     target.write_text(json.dumps(record, indent=1) + "\n")
     return target
 
@@ -165,7 +147,7 @@ def load(name: str, *, directory: Path | None = None) -> StoredRun:
     if not source.is_file():
         raise StaleReference(f"stored run {name!r} is missing ({source}); compute it with `{command}`")
     record = json.loads(source.read_text())
-    expected = jsonable(stored.config())
+    expected = registry.to_jsonable(stored.config())
     if record["config"] != expected:
         fields = _differences(record["config"], expected)
         raise StaleReference(f"stored run {name!r} was computed with another configuration (differs at "

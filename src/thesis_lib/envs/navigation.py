@@ -51,6 +51,8 @@ __all__ = [
     "nav_reward",
     "provenance_table",
     "OUTCOMES",
+    "DiscreteActions",
+    "discrete_action_grid",
 ]
 
 SENSORS = ("laser", "depth")
@@ -1120,6 +1122,36 @@ class MaplessNavEnv(gym.Env):
         from thesis_lib.envs.navigation_render import render_frame
 
         return render_frame(self, path=self.trajectory)
+
+
+#: The 5 x 3 action grid of claim C14 (spec sec. 9, REC levels): angular velocities (units of omega_max)
+#: and linear velocities (units of v_max); action ``i`` is ``(LINEAR[i // 5], ANGULAR[i % 5])``.
+DISCRETE_ANGULAR: tuple[float, ...] = (-1.0, -0.5, 0.0, 0.5, 1.0)
+DISCRETE_LINEAR: tuple[float, ...] = (0.2, 0.6, 1.0)
+
+
+def discrete_action_grid(linear: Sequence[float] = DISCRETE_LINEAR,
+                         angular: Sequence[float] = DISCRETE_ANGULAR) -> np.ndarray:
+    """``(len(linear) * len(angular), 2)`` float32 actions ``[v, omega]``, linear-major, each in the action box."""
+    linear, angular = np.asarray(linear, dtype=np.float32), np.asarray(angular, dtype=np.float32)
+    if linear.size == 0 or angular.size == 0 or linear.min() < 0 or linear.max() > 1 or np.abs(angular).max() > 1:
+        raise ValueError(f"linear levels must lie in [0, 1] and angular ones in [-1, 1], got {linear}, {angular}")
+    return np.stack(np.meshgrid(linear, angular, indexing="ij"), axis=-1).reshape(-1, 2)
+
+
+class DiscreteActions(gym.ActionWrapper):
+    """The world with a ``Discrete`` action space: action ``i`` executes row ``i`` of ``grid``
+    (:func:`discrete_action_grid`), for value-based agents such as DQN (claim C14)."""
+
+    def __init__(self, env: gym.Env, grid: np.ndarray | None = None) -> None:
+        super().__init__(env)
+        self.grid = discrete_action_grid() if grid is None else np.asarray(grid, dtype=np.float32)
+        self.action_space = gym.spaces.Discrete(len(self.grid))
+
+    def action(self, action: int) -> np.ndarray:
+        if not self.action_space.contains(int(action)):
+            raise ValueError(f"action must be an integer in [0, {len(self.grid)}), got {action!r}")
+        return self.grid[int(action)]
 
 
 gym.register(id="thesis_lib/MaplessNav-v0", entry_point="thesis_lib.envs.navigation:MaplessNavEnv")

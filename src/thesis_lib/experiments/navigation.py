@@ -529,14 +529,15 @@ def sb3_reference(profile: str | None = None) -> Reference:
 def precompute(profile: str | None = None) -> int:
     """Train every agent of the Part side by side (one process per core) and cache the runs.
 
-    Longest first: the wider ablation, the main runs, the other ablations, stable-baselines3; the
-    evaluations (cheaper) then run when a page asks for them. Returns how many runs were computed.
+    Longest first: the wider ablation, the main runs, the other ablations, stable-baselines3, the
+    discrete-action DQN of C14; the evaluations (cheaper) then run when a page asks for them. Returns how many runs were computed.
     """
-    from thesis_lib.experiments import navigation_ablation
+    from thesis_lib.experiments import navigation_ablation, navigation_discrete
 
     ablation_calls = navigation_ablation.precompute_calls(profile)
     calls = [*ablation_calls[:1], *((train_run, c, s) for c, s in training_jobs(profile)), *ablation_calls[1:],
-             (sb3_run, sb3_config(profile), BASE_SEED)]
+             (sb3_run, sb3_config(profile), BASE_SEED),
+             *((navigation_discrete.dqn_run, c, s) for c, s in navigation_discrete.jobs(profile))]
     done = warm_cache(calls, desc="Part II training")
     eval_calls = [(evaluate_run, job, seed) for job, seed in evaluation_jobs(profile)]
     eval_calls += [(evaluate_run, job, seed) for _, (job, seed) in navigation_ablation.evaluation_jobs(profile)]
@@ -588,6 +589,22 @@ def c12_text(m: dict) -> str:
             f"p99 {p99}")
 
 
+def _path_ratio(e: Evaluation) -> float:
+    """Mean path length over the straight-line distance, over the goal episodes (NaN without one)."""
+    return float(np.nanmean(e.path_ratio)) if np.isfinite(e.path_ratio).any() else float("nan")
+
+
+def c14_verdict(m: tuple[float, float, float, float]) -> Verdict:
+    """C14 from (DDPG success, DQN success, DDPG path ratio, DQN path ratio): continuous control is
+    borne out by as many goals as the discrete agent, and by paths no longer than its where both
+    reach goals (a path ratio of an agent with no goal does not count)."""
+    success = int(m[0] >= m[1])
+    if not (np.isfinite(m[2]) and np.isfinite(m[3])):
+        return Verdict.NOT_TESTABLE if m[0] == m[1] == 0 else Verdict.CONFIRMED if m[0] > m[1] else \
+            Verdict.REFUTED
+    return _relative_verdict(success + int(m[2] <= m[3]), 2)
+
+
 def _relative_verdict(better: int, of: int) -> Verdict:
     return Verdict.CONFIRMED if better == of else Verdict.PARTLY if better else Verdict.REFUTED
 
@@ -597,11 +614,12 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     """Claims C1-C15 of thesis 001 (spec sec. 9), measured under ``profile``."""
     from thesis_lib.algorithms.ddpg import Actor, Critic, parameter_counts
     from thesis_lib.experiments import navigation_ablation as ab
-    from thesis_lib.experiments import navigation_deploy
+    from thesis_lib.experiments import navigation_deploy, navigation_discrete
 
     profile = current_profile(profile)
     curves, table = training(profile), evaluations(profile)
     abl, early = ab.ablations(profile), ab.early_exploration(profile)
+    discrete = navigation_discrete.discrete_runs(profile)
     n_seeds, n_ablation = len(curves["laser"].seeds), len(abl.evals[("baseline", "E0")])
     counts = (parameter_counts(Actor(NetConfig()))[2], parameter_counts(Critic(NetConfig()))[2])
     finite = all(np.isfinite(c.values["critic_loss"][:, -1]).all() for c in curves.values())
@@ -691,8 +709,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                "obstacles, compared with the terminal rewards alone (and a step cost)", source="thesis 001 sec. 5.2.2",
               thesis_value=None,
               measured=lambda: tuple(e0(n, stat) for n in ("baseline", "no shaping")
-                                     for stat in (lambda e: np.nanmean(e.path_ratio) if np.isfinite(e.path_ratio).any()
-                                                  else np.nan, lambda e: np.mean(e.mean_clearance))),
+                                     for stat in (_path_ratio, lambda e: np.mean(e.mean_clearance))),
               predicate=lambda m: Verdict.NOT_TESTABLE if not (np.isfinite(m[0]) and np.isfinite(m[2])) else
               _relative_verdict(int(m[0] <= m[2]) + int(m[1] >= m[3]), 2),
               fmt=lambda m: f"path ratio {m[0]:.2f} vs {m[2]:.2f} (no shaping); mean clearance {m[1]:.2f} m vs "
@@ -739,10 +756,14 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
               predicate=lambda m: m[0] > m[1],
               fmt=lambda m: f"success on unseen E0 layouts: random layouts {m[0]:.0%}, one fixed layout {m[1]:.0%}"
               + seeds_note),
-        ClaimRecord("C14", "Continuous control was preferred over discrete actions so as not to restrict the "
-                    "robot's movements", "thesis 001 ch. 1", None,
-                    "not run in this book (the spec marks a discretised DQN as optional, low priority)",
-                    Verdict.NOT_TESTABLE),
+        judge(id="C14", statement="Continuous control was preferred over discrete actions so as not to restrict "
+              "the robot's movements: DDPG against a DQN over a 5 x 3 action grid, same world, steps and seed",
+              source="thesis 001 ch. 1", thesis_value=None,
+              measured=(e0("baseline", lambda e: e.success), _mean([r.e0.success for r in discrete]),
+                        e0("baseline", _path_ratio), _mean([_path_ratio(r.e0) for r in discrete])),
+              predicate=c14_verdict,
+              fmt=lambda m: f"E0 success DDPG {m[0]:.0%} vs DQN {m[1]:.0%}; path ratio (goals) {m[2]:.2f} vs "
+              f"{m[3]:.2f}" + seeds_note),
         if_run(("no normalisation",), id="C15", statement="Batch normalisation helps (the thesis's design choice)",
               source="thesis 001 sec. 4.1, 5.2.4", thesis_value=None,
               measured=lambda: (e0("baseline", lambda e: e.success), e0("no normalisation", lambda e: e.success)),
