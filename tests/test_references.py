@@ -68,7 +68,7 @@ def test_the_command_line_lists_stored_runs_and_refuses_an_unknown_one(capsys):
 
 def test_every_stored_run_matches_the_configuration_the_library_runs_now():
     registry.load()
-    assert set(references.STORED) >= {highway_scale.REFERENCE, ab.STORED_ABLATIONS}
+    assert set(references.STORED) >= {highway_scale.REFERENCE, highway_scale.SEEDS_REFERENCE, ab.STORED_ABLATIONS}
     for name in references.STORED:
         run = references.load(name)  # raises StaleReference otherwise
         assert run.provenance["wall_time_s"] > 0

@@ -91,6 +91,26 @@ def plot_scale_comparison(data: Any) -> plt.Figure:
     return fig
 
 
+def plot_seed_spread(data: Any) -> plt.Figure:
+    """Fig 5.5 under several seeds of the whole experiment: one line per seed (dashed: stored), and
+    the mean over seeds with its 95% bootstrap band."""
+    use_style()
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.4), sharey=True, layout="constrained")
+    for ax, curves, title in ((axes[0], data.batch_r, "(a) batch R"), (axes[1], data.batch_e, "(b) batch E")):
+        for i, (seed, curve, stored) in enumerate(zip(data.seeds, curves, data.stored)):
+            ax.plot(curve.iterations, curve.mean, color=f"C{i}", linestyle="--" if stored else "-", linewidth=1.2,
+                    label=f"seed {seed}" + (" (stored run)" if stored else " (this build)"))
+        if len(curves) > 1:
+            band(ax, curves[0].iterations, np.array([c.mean for c in curves]), color="black", linewidth=2,
+                 label=f"mean over {len(curves)} seeds, 95% CI")
+        ax.set_title(title)
+        ax.set_xlabel("FQI iteration")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    axes[0].set_ylabel("mean speed over the evaluation runs (mph)")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=4, fontsize=8)
+    return fig
+
+
 def plot_batch_rewards(exp: Any) -> plt.Figure:
     """Fig 5.6 (a, b): the distribution of the rewards (mph) in batch R and batch E, same bins."""
     use_style()

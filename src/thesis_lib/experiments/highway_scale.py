@@ -7,6 +7,11 @@ with batch R under 5 seeds. That is about an hour of computing on two cores, too
 so it is a stored run (:mod:`thesis_lib.references`): :func:`thesis_scale_run` calls the build's own
 functions (:func:`highway.fqi_experiment_run`, :func:`highway.fqi_seed_run`) under the thesis profile
 and keeps the numbers Fig 5.5 plots. :func:`scale_comparison` sets it beside this build's runs.
+
+The build also runs the experiment under one seed only, although batch E depends on everything before
+it (batch R, the recovered policy, the batch collected around it). The stored run
+``highway-book-seeds`` (:func:`book_seeds_run`) repeats the whole experiment, both batches, at the
+build's own protocol under two more seeds; :func:`seed_spread` sets the three seeds side by side.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from thesis_lib.experiments import highway
 from thesis_lib.references import StoredRun, load, register_stored
 from thesis_lib.registry import register_figure
 from thesis_lib.runner import run_jobs, warm_cache
+from thesis_lib.seeding import spawn_seeds
 from thesis_lib.stats import mean_ci
 
 REFERENCE = "highway-thesis-scale"
@@ -64,10 +70,18 @@ class CurveSummary:
                 "heldout_mean": self.heldout_mean, "heldout_ci": self.heldout_ci, "fit_seconds": self.fit_seconds}
 
     @classmethod
-    def stored(cls, run: StoredRun, batch: str) -> CurveSummary:
-        d = run.data[batch]
-        return cls(run.array(batch, "mean"), run.array(batch, "sd"), run.array(batch, "median"),
+    def from_data(cls, d: dict) -> CurveSummary:
+        """Back from :meth:`data` as stored (JSON lists)."""
+        return cls(np.array(d["mean"], float), np.array(d["sd"], float), np.array(d["median"], float),
                    int(d["best_iteration"]), float(d["heldout_mean"]), tuple(d["heldout_ci"]), float(d["fit_seconds"]))
+
+    @classmethod
+    def stored(cls, run: StoredRun, batch: str) -> CurveSummary:
+        return cls.from_data(run.data[batch])
+
+    @classmethod
+    def stored_one(cls, run: StoredRun, batch: str, index: int) -> CurveSummary:
+        return cls.from_data(run.data[batch][index])
 
 
 @dataclass(frozen=True)
@@ -130,3 +144,61 @@ def scale_comparison(profile: str | None = None) -> ScaleComparison:
                    CurveSummary.stored(run, "batch_e"),
                    highway.BatchRSeeds(run.array("seed_iterations").astype(int), run.array("seed_means")))
     return ScaleComparison(build, thesis, run.describe())
+
+
+# --- the whole experiment over more seeds, at the build's protocol ------------------------------------
+
+SEEDS_REFERENCE = "highway-book-seeds"
+SEEDS_PROFILE = "book"
+#: the extra seeds of the stored run: the first two of the thesis scale's extra seeds of batch R
+EXTRA_SEEDS = 2
+
+
+def extra_seeds() -> list[int]:
+    return spawn_seeds(highway.BASE_SEED + 29, EXTRA_SEEDS)
+
+
+def seeds_config() -> dict:
+    """What ``highway-book-seeds`` runs: the book protocol, its extra seeds and its evaluation runs."""
+    return {"protocol": highway.protocol(SEEDS_PROFILE), "seeds": extra_seeds(),
+            "evaluation_seed": dt.EVALUATION_SEED, "heldout_seed": highway.HELDOUT_SEED}
+
+
+@register_stored(SEEDS_REFERENCE, notebook=highway.NOTEBOOK_FQI, config=seeds_config)
+def book_seeds_run() -> dict:
+    """The FQI experiment of the book profile (batch R, the recovered policy, batch E) under the extra
+    seeds (about 8 minutes of one core each; the seeds run side by side)."""
+    config = highway.protocol(SEEDS_PROFILE)
+    seed_jobs = [(config, seed) for seed in extra_seeds()]
+    warm_cache([(highway.fqi_experiment_run, c, s) for c, s in seed_jobs], desc="FQI experiment, more seeds")
+    runs = run_jobs(highway.fqi_experiment_run, seed_jobs)
+    return {"batch_r": [CurveSummary.of(run.random).data() for run in runs],
+            "batch_e": [CurveSummary.of(run.egreedy).data() for run in runs]}
+
+
+@dataclass(frozen=True)
+class SeedSpread:
+    """FQI on both batches under several seeds of the whole experiment (the build's first)."""
+
+    seeds: list[int]
+    batch_r: list[CurveSummary]
+    batch_e: list[CurveSummary]
+    stored: list[bool]  # which seeds come from the stored run
+    provenance: str
+
+
+@register_figure("highway/fig-5.5-seeds", title="Fig 5.5 under three seeds of the whole experiment",
+                 notebook=highway.NOTEBOOK_FQI, plot=plotting.plot_seed_spread)
+def seed_spread(profile: str | None = None) -> SeedSpread:
+    """This build's experiment and, where the build's protocol is the stored run's, its other seeds."""
+    experiment = highway.fqi_experiment(profile)
+    spread = SeedSpread([highway.BASE_SEED], [CurveSummary.of(experiment.random)],
+                        [CurveSummary.of(experiment.egreedy)], [False], "")
+    if highway.protocol(profile) != highway.protocol(SEEDS_PROFILE):
+        return spread  # the stored seeds ran another protocol: not comparable
+    run = load(SEEDS_REFERENCE)
+    n = len(run.data["batch_r"])
+    stored_curves = {batch: [CurveSummary.stored_one(run, batch, i) for i in range(n)]
+                     for batch in ("batch_r", "batch_e")}
+    return SeedSpread([*spread.seeds, *run.config["seeds"]], [*spread.batch_r, *stored_curves["batch_r"]],
+                      [*spread.batch_e, *stored_curves["batch_e"]], [False] + [True] * n, run.describe())

@@ -530,7 +530,7 @@ def precompute(profile: str | None = None) -> int:
     """Train every agent of the Part side by side (one process per core) and cache the runs.
 
     Longest first: the wider ablation, the main runs, the other ablations, stable-baselines3, the
-    discrete-action DQN of C14; the evaluations (cheaper) then run when a page asks for them. Returns how many runs were computed.
+    discrete-action DQN of C14; then the evaluations. Returns how many runs were computed.
     """
     from thesis_lib.experiments import navigation_ablation, navigation_discrete
 
