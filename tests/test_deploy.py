@@ -499,3 +499,45 @@ def test_closed_loop_with_sensor_noise_through_gym_make() -> None:
     assert all(e.latency_ms < 200.0 for e in result.timeline)
     records = result.timeline_records()
     assert len(records) == result.n_steps + 1  # a tick on every state, the final one included
+
+
+def _bridge_messages(**bridge_kwargs):
+    """A bridge on a fresh E0 env, its messages recorded per topic, reset with seed 4."""
+    from thesis_lib.envs.navigation import MaplessNavEnv, NavConfig
+
+    env = MaplessNavEnv(NavConfig())
+    bus = ros.Bus()
+    got: dict[str, list] = {"/scan": [], "/fix": [], "/imu/data": []}
+    for topic, msg_type in (("/scan", ros.LaserScan), ("/fix", ros.NavSatFix), ("/imu/data", ros.Imu)):
+        bus.subscribe(topic, msg_type, got[topic].append, node="listener")
+    bridge = ros.SimBridge(env, bus, seed=9, **bridge_kwargs)
+    bridge.reset(seed=4)
+    return bridge, bus, got
+
+
+def test_the_bridge_delivers_each_measurement_late_by_the_episode_latency_stamped_when_measured():
+    bridge, bus, got = _bridge_messages(latency=(2, 2))
+    assert got["/scan"] == [] and got["/fix"] == []  # nothing arrives before two periods
+    bridge.cmd = ros.Twist.from_vw(0.8, 0.3)  # the robot moves, so each pose differs
+    for _ in range(5):
+        bus.advance(bridge.period)
+    assert len(got["/scan"]) == len(got["/fix"]) == len(got["/imu/data"]) == 4  # 6 measured, 2 still held back
+    np.testing.assert_allclose([m.header.stamp for m in got["/fix"]], [0.0, 0.2, 0.4, 0.6], atol=1e-9)
+    fixes = np.array([ros.DEFAULT_DATUM.to_enu(m.latitude, m.longitude)[:2] for m in got["/fix"]])
+    np.testing.assert_allclose(fixes, np.array(bridge.poses)[:4, :2], atol=1e-6)  # the poses when measured
+    assert np.linalg.norm(fixes[-1] - fixes[0]) > 0.3
+    with pytest.raises(ValueError, match="latency"):
+        _bridge_messages(latency=(2, 1))
+
+
+def test_the_bridge_adds_a_yaw_bias_per_episode_and_a_walking_gps_bias():
+    bridge, bus, got = _bridge_messages(imu_yaw_bias=0.1, gps_bias_walk=0.05)
+    for _ in range(200):
+        bus.advance(bridge.period)
+    yaw_error = np.array([ros.yaw_from_quaternion(m.orientation) for m in got["/imu/data"]]) \
+        - np.array(bridge.poses)[:, 2]
+    yaw_error = (yaw_error + np.pi) % (2 * np.pi) - np.pi
+    assert 0 < abs(yaw_error[0]) <= 0.1 and np.ptp(yaw_error) < 1e-9  # one bias for the episode, no white noise
+    fix = np.array([ros.DEFAULT_DATUM.to_enu(m.latitude, m.longitude)[:2] for m in got["/fix"]])
+    steps = np.diff(fix - np.array(bridge.poses)[:, :2], axis=0)
+    assert np.std(steps) == pytest.approx(0.05, rel=0.15)  # a random walk of 0.05 m per publish and axis

@@ -96,7 +96,10 @@ def test_watchdog_stops_on_each_injected_fault(dep: nd.Deployment) -> None:
         assert np.any(wd.stop_reason[window] == expected[kind]), kind
     faulty = np.isin(wd.stop_reason, list(expected.values()))
     assert np.all(wd.v[faulty] == 0) and np.all(wd.omega[faulty] == 0)
-    assert {reason for _, reason, _ in wd.errors} == set(expected.values())
+    # beside the faults, only the first periods of an episode, before E3's 1-2 steps of latency have passed
+    assert {reason for _, reason, _ in wd.errors} - {"no_scan"} == set(expected.values())
+    assert all(message.startswith("no /scan message received yet") for _, reason, message in wd.errors
+               if reason == "no_scan")
     assert any(line.startswith("ERROR") and "stale_scan" in line for line in wd.log)
     assert "fault_injector" in wd.graph["/scan"]["publishers"]
     # the two loops share the first episode's seed: before the first fault they are the same run

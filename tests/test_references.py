@@ -108,3 +108,13 @@ def test_the_book_profile_reads_the_ablations_it_does_not_train_from_the_stored_
     assert ("contact termination", "E1") in results.evals and "stored run" in results.provenance
     episodes = {len(e.outcome) for name in ab.stored_names() for e in results.evals[(name, "E0")]}
     assert episodes == {ab.budget("navigation", "book")["sweep_episodes"]}
+
+
+def test_the_stored_seeds_run_the_whole_experiment_at_the_book_protocol():
+    run = references.load(highway_scale.SEEDS_REFERENCE)
+    config = highway.protocol("book")
+    assert run.config["seeds"] == highway_scale.extra_seeds()
+    for batch in ("batch_r", "batch_e"):
+        assert [len(c["mean"]) for c in run.data[batch]] == [config.fqi_iterations] * highway_scale.EXTRA_SEEDS
+    spread = highway_scale.seed_spread("smoke")  # another protocol: the stored seeds are not drawn
+    assert spread.seeds == [highway.BASE_SEED] and spread.stored == [False] and not spread.provenance

@@ -29,6 +29,7 @@ import logging
 import math
 import numbers
 import time
+from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -958,9 +959,18 @@ class SimBridge:
 
     - ``/scan``: a dense LaserScan from ``env.scan`` (``n_scan_beams`` beams over ``scan_fov_deg``,
       centred on the heading; a capped reading, no return within ``max_range``, is sent as ``inf``);
-    - ``/fix``: the pose (x east, y north, m) through the datum to WGS-84, plus N(0, gps_noise^2) m per axis;
-    - ``/imu/data``: the yaw plus N(0, imu_noise^2) rad as a quaternion;
+    - ``/fix``: the pose (x east, y north, m) through the datum to WGS-84, plus a bias that walks by
+      N(0, gps_bias_walk^2) m per axis at every publish (zero at reset) and N(0, gps_noise^2) m per axis;
+    - ``/imu/data``: the yaw plus a bias drawn per episode in [-imu_yaw_bias, imu_yaw_bias] rad and
+      N(0, imu_noise^2) rad, as a quaternion;
     - ``/goal``: the target as a NavSatFix (noise-free), latched, whenever it changes.
+
+    With ``latency = (lo, hi)`` the scan, fix and IMU messages of one publish are held back for ``k``
+    control periods, ``k`` drawn per episode in [lo, hi]: each arrives ``k`` periods after it was
+    measured, stamped with its measurement time (the ROS convention), so the node sees the state of
+    ``k`` steps ago; nothing arrives during the first ``k`` periods of an episode. These are the pose
+    noise and latency of suite E3 (spec sec. 8.1: a 0.02 m bias walk, a yaw bias of up to 5 deg, 1-2
+    steps), applied here to the messages rather than to the env's observation.
 
     Parameters
     ----------
@@ -971,6 +981,12 @@ class SimBridge:
         The bus.
     gps_noise, imu_noise
         Standard deviations, m and rad (spec E3: 0.5 m and 2 deg; default 0, the noise-free check).
+    gps_bias_walk, imu_yaw_bias
+        The GPS bias's random-walk step, m, and the bound of the IMU yaw bias, rad (spec E3: 0.02 m and
+        5 deg; default 0).
+    latency
+        ``(lo, hi)`` control periods of sensor delay, integers, ``0 <= lo <= hi`` (spec E3: (1, 2);
+        default (0, 0)).
     range_noise_const, range_noise_prop, range_dropout
         Scan realism, since ``env.scan`` is noise-free: N(0, (const + prop r)^2) m on every valid
         reading and a dropout probability (no return); spec E2: 0.01, 0.01 and 0.02. Default 0.
@@ -993,11 +1009,19 @@ class SimBridge:
                  range_noise_const: float = 0.0, range_noise_prop: float = 0.0, range_dropout: float = 0.0,
                  datum: GeoDatum = DEFAULT_DATUM, v_max: float | None = None, omega_max: float | None = None,
                  period: float | None = None, no_return_as_inf: bool = True, name: str = "sim_bridge",
-                 topics: dict[str, str] | None = None) -> None:
+                 topics: dict[str, str] | None = None, gps_bias_walk: float = 0.0, imu_yaw_bias: float = 0.0,
+                 latency: tuple[int, int] = (0, 0)) -> None:
         for label, value in (("gps_noise", gps_noise), ("imu_noise", imu_noise),
-                             ("range_noise_const", range_noise_const), ("range_noise_prop", range_noise_prop)):
+                             ("range_noise_const", range_noise_const), ("range_noise_prop", range_noise_prop),
+                             ("gps_bias_walk", gps_bias_walk), ("imu_yaw_bias", imu_yaw_bias)):
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"SimBridge.{label} must be a finite number >= 0, got {value!r}")
+        if not (len(latency) == 2 and all(_is_int(k) for k in latency) and 0 <= latency[0] <= latency[1]):
+            raise ValueError(f"SimBridge.latency must be two integers 0 <= lo <= hi, got {latency!r}")
+        self.gps_bias_walk, self.imu_yaw_bias = float(gps_bias_walk), float(imu_yaw_bias)
+        self.latency = (int(latency[0]), int(latency[1]))
+        self._gps_bias, self._yaw_bias, self._delay = np.zeros(2), 0.0, 0
+        self._pending: deque[list[tuple[str, Any]]] = deque()
         if not (0.0 <= range_dropout <= 1.0):
             raise ValueError(f"SimBridge.range_dropout must be in [0, 1], got {range_dropout!r}")
         self.range_noise = (float(range_noise_const), float(range_noise_prop))
@@ -1045,6 +1069,11 @@ class SimBridge:
         """Reset the env, publish the first sensor messages and start the control timer."""
         obs, info = self.env.reset(seed=seed, options=options)
         self.done, self.outcome, self.n_steps, self.cmd, self._goal_sent = False, "none", 0, None, None
+        self._gps_bias = np.zeros(2)
+        self._yaw_bias = float(self.rng.uniform(-self.imu_yaw_bias, self.imu_yaw_bias)) if self.imu_yaw_bias else 0.0
+        lo, hi = self.latency
+        self._delay = int(self.rng.integers(lo, hi + 1)) if hi > lo else lo
+        self._pending.clear()
         self.observations, self.poses, self.actions, self.rewards, self.infos = [], [], [], [], []
         self._record(obs)
         self.publish_sensors()
@@ -1074,8 +1103,10 @@ class SimBridge:
         self.publish_sensors()
 
     def publish_sensors(self) -> None:
-        """Publish ``/scan``, ``/fix``, ``/imu/data`` (and ``/goal`` if it moved) at the bus time."""
+        """Measure ``/scan``, ``/fix``, ``/imu/data`` at the bus time and publish them (after the
+        episode's latency), and ``/goal`` if it moved."""
         now = self.bus.now()
+        messages: list[tuple[str, Any]] = []
         self._seq += 1
         x, y, yaw = (float(v) for v in self.base.pose)
         ranges = np.asarray(self.base.scan(self.scan_angles), dtype=np.float64)
@@ -1088,25 +1119,31 @@ class SimBridge:
             hit = hit & (self.rng.random(len(ranges)) >= self.range_dropout)
         ranges = np.where(hit, ranges, np.inf if self.no_return_as_inf else self.max_range)
         increment = float(self.scan_angles[1] - self.scan_angles[0])
-        self.bus.publish(self.topics["scan"], LaserScan(
+        messages.append((self.topics["scan"], LaserScan(
             header=Header(stamp=now, frame_id="laser", seq=self._seq), angle_min=float(self.scan_angles[0]),
             angle_max=float(self.scan_angles[-1]), angle_increment=increment, time_increment=0.0,
-            scan_time=self.period, range_min=0.0, range_max=self.max_range, ranges=ranges))
-        east, north = x, y
+            scan_time=self.period, range_min=0.0, range_max=self.max_range, ranges=ranges)))
+        if self.gps_bias_walk > 0:
+            self._gps_bias = self._gps_bias + self.rng.normal(0.0, self.gps_bias_walk, 2)
+        east, north = x + self._gps_bias[0], y + self._gps_bias[1]
         if self.gps_noise > 0:
             east, north = east + self.rng.normal(0.0, self.gps_noise), north + self.rng.normal(0.0, self.gps_noise)
         lat, lon, alt = self.datum.to_geodetic(east, north, 0.0)
         var = self.gps_noise ** 2
-        self.bus.publish(self.topics["fix"], NavSatFix(
+        messages.append((self.topics["fix"], NavSatFix(
             header=Header(stamp=now, frame_id="gps", seq=self._seq), latitude=lat, longitude=lon, altitude=alt,
             position_covariance=(var, 0.0, 0.0, 0.0, var, 0.0, 0.0, 0.0, 4 * var),
             position_covariance_type=(NavSatFix.COVARIANCE_TYPE_DIAGONAL_KNOWN if var > 0
-                                      else NavSatFix.COVARIANCE_TYPE_UNKNOWN)))
-        measured_yaw = yaw + (self.rng.normal(0.0, self.imu_noise) if self.imu_noise > 0 else 0.0)
+                                      else NavSatFix.COVARIANCE_TYPE_UNKNOWN))))
+        measured_yaw = yaw + self._yaw_bias + (self.rng.normal(0.0, self.imu_noise) if self.imu_noise > 0 else 0.0)
         var = self.imu_noise ** 2
-        self.bus.publish(self.topics["imu"], Imu(
+        messages.append((self.topics["imu"], Imu(
             header=Header(stamp=now, frame_id="imu", seq=self._seq), orientation=quaternion_from_yaw(measured_yaw),
-            orientation_covariance=(var, 0.0, 0.0, 0.0, var, 0.0, 0.0, 0.0, var)))
+            orientation_covariance=(var, 0.0, 0.0, 0.0, var, 0.0, 0.0, 0.0, var))))
+        self._pending.append(messages)
+        while len(self._pending) > self._delay:  # what was measured _delay periods ago arrives now
+            for topic, message in self._pending.popleft():
+                self.bus.publish(topic, message)
         target = tuple(float(v) for v in self.base.target)
         if target != self._goal_sent:
             lat, lon, alt = self.datum.to_geodetic(target[0], target[1], 0.0)

@@ -846,7 +846,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     """Claims C1-C16 of thesis 002 (spec sec. 7), measured under ``profile``."""
     from scipy import stats as scipy_stats
 
-    from thesis_lib.experiments import background
+    from thesis_lib.experiments import background, highway_scale
 
     profile = current_profile(profile)
     base = baselines(profile)
@@ -866,6 +866,11 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         return int(eff.dqn.steps[i]), float(dqn_curve[i])
 
     paired = [(int(n), float(f.mean()), *dqn_with_at_least(n)) for n, f in zip(eff.fqi_transitions, eff.fqi_means)]
+    spread = highway_scale.seed_spread(profile)
+    above = sum(e.heldout_mean > r.heldout_mean for e, r in zip(spread.batch_e, spread.batch_r))
+    c4_seeds = "" if len(spread.seeds) == 1 else (
+        f"; E above R (best iterates, held-out runs) under {above} of {len(spread.seeds)} seeds of the whole "
+        f"experiment ({sum(spread.stored)} from a stored run)")
     early = np.concatenate([run.behaviour_mph[: max(1, len(run.behaviour_mph) // 5)] for run in dqn.runs])
     ks = scipy_stats.ks_2samp(fqi.rewards_egreedy, fqi.rewards_random)
     identity = reward_identity(profile)
@@ -898,7 +903,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
               predicate=lambda m: Verdict.CONFIRMED if m[0] > m[1] and m[2] > m[3]
               else (Verdict.PARTLY if m[0] > m[1] or m[2] > m[3] else Verdict.REFUTED),
               fmt=lambda m: f"best iterate (held-out runs): E {m[0]:.1f} vs R {m[1]:.1f} mph; "
-              f"last: E {m[2]:.1f} vs R {m[3]:.1f}"),
+              f"last: E {m[2]:.1f} vs R {m[3]:.1f}" + c4_seeds),
         judge(id="C5", statement="Batch E's reward distribution lies to the right of batch R's (KS p < 0.01, "
               "higher mean)", source="thesis 002 Fig 5.6",
               measured=(float(fqi.rewards_egreedy.mean()), float(fqi.rewards_random.mean()), float(ks.pvalue)),

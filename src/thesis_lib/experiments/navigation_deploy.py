@@ -82,8 +82,9 @@ class DeployConfig:
     - ``parity_target`` 1e-5 (spec sec. 8.3, C12); ``opset`` 17;
     - ``latency_warmup``: untimed calls per engine before timing;
     - ``node_suite`` E3 (the "real robot" stand-in) for the closed loop, ``eval_suite`` E0 for the
-      success change; the bridge adds E3's sensor noise (GPS, IMU yaw, range noise and dropout) to
-      the messages, since the node builds its own observation from them;
+      success change; the bridge adds E3's sensor errors (GPS noise and bias walk, IMU yaw noise and
+      bias, range noise and dropout, latency) to the messages, since the node builds its own
+      observation from them;
     - ``n_scan_beams``, ``scan_fov_deg``: the dense scan the bridge publishes (1081 beams over 270 deg,
       a Hokuyo-class lidar, spec A16), min-pooled to the 16 beams by the node (``scan_mode``);
     - ``stale_after`` 0.5 s, the watchdog (spec sec. 8.3 (4));
@@ -244,17 +245,18 @@ class FaultInjector:
         self.bus.publish(ros.TOPICS["fix"], fix)
 
 
-def bridge_noise(env_config: NavConfig) -> dict[str, float]:
+def bridge_noise(env_config: NavConfig) -> dict[str, Any]:
     """The sensor noise the bridge adds to its messages, taken from an env config (E2/E3 values).
 
     ``env.scan`` and the true pose are noise-free, so the messages carry E3's noise only if the
-    bridge adds it: white GPS noise, IMU yaw noise, range noise and dropout. E3's GPS bias walk, IMU
-    yaw bias, beam jitter, 1 cm quantisation and observation latency act on the env's own
-    observation only, which the node does not use.
+    bridge adds it: white GPS noise and its bias walk, IMU yaw noise and bias, range noise and
+    dropout, and the observation latency (the messages arrive late). E3's beam jitter and 1 cm
+    quantisation act on the env's own observation only, which the node does not use.
     """
     return {"gps_noise": env_config.gps_noise, "imu_noise": math.radians(env_config.imu_yaw_noise_deg),
             "range_noise_const": env_config.range_noise_const, "range_noise_prop": env_config.range_noise_prop,
-            "range_dropout": env_config.range_dropout}
+            "range_dropout": env_config.range_dropout, "gps_bias_walk": env_config.gps_bias_walk,
+            "imu_yaw_bias": math.radians(env_config.imu_yaw_bias_deg), "latency": env_config.obs_latency}
 
 
 class _LogCapture(logging.Handler):
@@ -284,7 +286,7 @@ def _captured_node_log():
 
 
 def drive(env: MaplessNavEnv, policy: Callable[[np.ndarray], np.ndarray], *, steps: int, seed: int,
-          noise: dict[str, float] | None = None, faults: Sequence[tuple[str, float, float]] = (),
+          noise: dict[str, Any] | None = None, faults: Sequence[tuple[str, float, float]] = (),
           n_scan_beams: int = 1081, scan_fov_deg: float = 270.0, scan_mode: str = "min",
           stale_after: float = 0.5, safety_hold_ticks: int = 5, short_scan_cut: int = 81) -> NodeRun:
     """Drive ``policy`` through bridge and node for ``steps`` env steps, resetting after every episode end.
@@ -307,7 +309,7 @@ def drive(env: MaplessNavEnv, policy: Callable[[np.ndarray], np.ndarray], *, ste
 
 
 def _drive(env: MaplessNavEnv, policy: Callable[[np.ndarray], np.ndarray], *, steps: int, seed: int,
-           noise: dict[str, float] | None, faults: Sequence[tuple[str, float, float]], n_scan_beams: int,
+           noise: dict[str, Any] | None, faults: Sequence[tuple[str, float, float]], n_scan_beams: int,
            scan_fov_deg: float, scan_mode: str, stale_after: float, safety_hold_ticks: int,
            short_scan_cut: int) -> NodeRun:
     dt = env.config.control_dt
