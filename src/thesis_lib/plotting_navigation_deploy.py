@@ -101,7 +101,7 @@ def plot_node_timeline(run: Any, *, title: str | None = None) -> plt.Figure:
                              gridspec_kw={"height_ratios": [2.2, 1.5, 1.5, 1.5, 1.3]})
     ax_d, ax_r, ax_v, ax_w, ax_s = axes
     t = np.asarray(run.stamp)
-    delay = np.maximum(np.asarray(run.delay_ms), 1e-3)
+    delay = np.maximum(np.asarray(run.delay_ms), 1e-3)  # NaN (not drawn) before the first scan arrives
     for kind, start, end in run.faults:
         for ax in axes:
             ax.axvspan(start, end, color=FAULT_COLOURS.get(kind, "#999999"), alpha=0.14, lw=0)
@@ -115,7 +115,7 @@ def plot_node_timeline(run: Any, *, title: str | None = None) -> plt.Figure:
     ax_d.axhline(run.stale_after * 1e3, color="#D55E00", ls=":", lw=1)
     ax_d.text(t[-1], CONTROL_PERIOD_MS, "control period ", ha="right", va="bottom", fontsize=8)
     ax_d.text(t[-1], run.stale_after * 1e3, "watchdog ", ha="right", va="bottom", fontsize=8, color="#D55E00")
-    ax_d.set(ylabel="delay [ms] (log)", ylim=(min(float(delay.min()) * 0.5, 0.1), run.stale_after * 1e3 * 8))
+    ax_d.set(ylabel="delay [ms] (log)", ylim=(min(float(np.nanmin(delay)) * 0.5, 0.1), run.stale_after * 1e3 * 8))
     ax_d.legend(fontsize=8, loc="upper left")
 
     ax_r.plot(t, run.min_range_m, ".-", ms=2.5, lw=0.8, color="#009E73")
