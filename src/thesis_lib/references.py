@@ -9,7 +9,7 @@ against a larger run. A larger run can take an hour, so it is computed once, by 
 - ``config``: the configuration it ran, in JSON form (:func:`thesis_lib.registry.to_jsonable`);
 - ``data``: the numbers the chapter plots;
 - ``provenance``: the commit and library fingerprint that computed it, the date, the machine and the
-  wall-clock time.
+  wall-clock time (and an optional ``note`` on how it was run).
 
 :func:`load` compares the stored configuration with the one the library would run now and raises
 :class:`StaleReference` when they differ, so a changed protocol is never set beside an old result
@@ -62,8 +62,9 @@ class StoredRun:
         """One line on where the run comes from, for the page that shows it."""
         p = self.provenance
         minutes = p["wall_time_s"] / 60
+        note = f" ({p['note']})" if p.get("note") else ""
         return (f"stored run `{self.name}`: computed by `{p['command']}` at commit {p['commit']} (library "
-                f"{p['library']}) on {p['date']}, {minutes:.0f} min on {p['machine']}; this build read it, "
+                f"{p['library']}) on {p['date']}, {minutes:.0f} min on {p['machine']}{note}; this build read it, "
                 "it did not repeat it")
 
 
