@@ -35,13 +35,20 @@ def plot_dt_baselines(runs: dict[str, np.ndarray]) -> plt.Figure:
     return fig
 
 
+def _iteration_panels(axes: Any, titles: tuple[str, ...]) -> None:
+    """Title each panel and put FQI iterations (integers) on its x-axis."""
+    for ax, title in zip(axes, titles):
+        ax.set_title(title)
+        ax.set_xlabel("FQI iteration")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+
+
 def plot_fqi_iterations(data: Any) -> plt.Figure:
     """Fig 5.5 (a, b): FQI's mean speed over iterations, band of one standard deviation over runs."""
     use_style()
     exp = data.experiment
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.6), sharey=True, layout="constrained")
-    for ax, curve, title in ((axes[0], exp.random, "(a) batch R: pure-random policy"),
-                             (axes[1], exp.egreedy, "(b) batch E: ε-greedy around the recovered policy")):
+    for ax, curve in ((axes[0], exp.random), (axes[1], exp.egreedy)):
         it = curve.iterations
         ax.plot(it, curve.mean, label="FQI, mean over runs", color="#0072B2")
         ax.fill_between(it, curve.mean - curve.sd, curve.mean + curve.sd, color="#0072B2", alpha=0.18,
@@ -51,9 +58,7 @@ def plot_fqi_iterations(data: Any) -> plt.Figure:
             ax.axhline(float(np.mean(data.baselines[name])), color=colour, linestyle=":", linewidth=1.2,
                        label=BASELINE_LABELS[name])
         ax.axhline(data.dqn_mean, color="#D55E00", linestyle="-.", linewidth=1.2, label="DT-DQN (final)")
-        ax.set_title(title)
-        ax.set_xlabel("FQI iteration")
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    _iteration_panels(axes, ("(a) batch R: pure-random policy", "(b) batch E: ε-greedy around the recovered policy"))
     seeds = data.batch_r_seeds
     if len(seeds.means) > 1:  # the profile runs batch R under more seeds than the main one
         mean, low, high = mean_ci(seeds.means)
@@ -82,10 +87,7 @@ def plot_scale_comparison(data: Any) -> plt.Figure:
             mean, low, high = mean_ci(seeds.means)
             axes[0].errorbar(seeds.iterations + shift, mean, yerr=[mean - low, high - mean], fmt="s", markersize=4,
                              capsize=3, color=colour, label=f"{scale.label}: {len(seeds.means)} seeds, mean, 95% CI")
-    for ax, title in ((axes[0], "(a) batch R"), (axes[1], "(b) batch E")):
-        ax.set_title(title)
-        ax.set_xlabel("FQI iteration")
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    _iteration_panels(axes, ("(a) batch R", "(b) batch E"))
     axes[0].set_ylabel("mean speed (mph); band: ± 1 sd over runs")
     fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8)
     return fig
@@ -96,16 +98,14 @@ def plot_seed_spread(data: Any) -> plt.Figure:
     the mean over seeds with its 95% bootstrap band."""
     use_style()
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.4), sharey=True, layout="constrained")
-    for ax, curves, title in ((axes[0], data.batch_r, "(a) batch R"), (axes[1], data.batch_e, "(b) batch E")):
+    for ax, curves in ((axes[0], data.batch_r), (axes[1], data.batch_e)):
         for i, (seed, curve, stored) in enumerate(zip(data.seeds, curves, data.stored)):
             ax.plot(curve.iterations, curve.mean, color=f"C{i}", linestyle="--" if stored else "-", linewidth=1.2,
                     label=f"seed {seed}" + (" (stored run)" if stored else " (this build)"))
         if len(curves) > 1:
             band(ax, curves[0].iterations, np.array([c.mean for c in curves]), color="black", linewidth=2,
                  label=f"mean over {len(curves)} seeds, 95% CI")
-        ax.set_title(title)
-        ax.set_xlabel("FQI iteration")
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    _iteration_panels(axes, ("(a) batch R", "(b) batch E"))
     axes[0].set_ylabel("mean speed over the evaluation runs (mph)")
     fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=4, fontsize=8)
     return fig

@@ -89,5 +89,5 @@ def discrete_runs(profile: str | None = None) -> list[DiscreteRun]:
 def grid_table(config: DiscreteRunConfig) -> list[dict[str, float]]:
     """The action grid in physical units (m/s, rad/s) of ``config.env``."""
     grid = discrete_action_grid(config.linear, config.angular)
-    return [{"action": i, "v (m/s)": float(v) * config.env.v_max, "omega (rad/s)": float(w) * config.env.omega_max}
-            for i, (v, w) in enumerate(grid)]
+    return [{"action": i, "v (m/s)": round(float(v) * config.env.v_max, 6),
+             "omega (rad/s)": round(float(w) * config.env.omega_max, 6)} for i, (v, w) in enumerate(grid)]
