@@ -189,3 +189,15 @@ def test_the_discrete_dqn_mirrors_the_main_laser_run_and_is_scored_on_the_ablati
     assert len(run.e0.outcome) == config.eval_episodes == ab.budget("navigation", "smoke")["sweep_episodes"]
     assert len(run.episode_returns) > 0
     assert {row["omega (rad/s)"] for row in nd.grid_table(config)} == {-1.0, -0.5, 0.0, 0.5, 1.0}
+
+
+def test_success_claims_of_one_seed_are_decided_only_by_disjoint_intervals():
+    def evals(goals: int, n: int = 100) -> list:
+        return [_evaluation(["goal"] * goals + ["timeout"] * (n - goals), [0.5] * n, [0.1] * n)]
+
+    three, none, quarter = (nav.success_interval(evals(k)) for k in (3, 0, 23))
+    assert nav.separated_verdict((three, none)) is Verdict.NOT_TESTABLE  # 3% (1-8%) vs 0% (0-4%)
+    assert "cannot tell" in nav.separated_text((three, none))
+    assert nav.separated_verdict((quarter, three)) is Verdict.CONFIRMED
+    assert nav.separated_verdict((three, quarter)) is Verdict.REFUTED
+    assert nav.separated_text((quarter, three)) == "23% (16%-32%) vs 3% (1%-8%); the 95% intervals are disjoint"

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from thesis_lib.stats import mean_ci, wilson_interval
+from thesis_lib.stats import mean_ci, rate_interval, wilson_interval
 
 
 def test_wilson_interval_matches_scipys_binomial_test():
@@ -24,3 +24,9 @@ def test_mean_ci_brackets_the_mean_and_collapses_for_one_seed():
     np.testing.assert_array_equal(one[1], one[0])
     with pytest.raises(ValueError, match="level"):
         mean_ci(samples, level=1.5)
+
+
+def test_rate_interval_is_wilson_for_one_seed_and_a_bootstrap_over_several():
+    assert rate_interval(np.array([0.03]), 100) == pytest.approx((0.03, *wilson_interval(0.03, 100)))
+    mean, low, high = rate_interval(np.array([0.2, 0.3, 0.25]), 100)
+    assert mean == pytest.approx(0.25) and 0.2 <= low < mean < high <= 0.3

@@ -53,13 +53,9 @@ def plot_training(curves: dict[str, Any]) -> plt.Figure:
 
 def _rates_with_ci(evals: list[Any], outcome: str) -> tuple[float, float, float]:
     """Mean rate over seeds and a 95% interval: bootstrap over seeds, or Wilson over episodes for one seed."""
-    from thesis_lib.stats import mean_ci, wilson_interval
+    from thesis_lib.stats import rate_interval
 
-    rates = np.array([e.rate(outcome) for e in evals])
-    if len(rates) > 1:
-        mean, low, high = mean_ci(rates)
-        return float(mean), float(low), float(high)
-    return float(rates[0]), *wilson_interval(float(rates[0]), len(evals[0].outcome))
+    return rate_interval(np.array([e.rate(outcome) for e in evals]), len(evals[0].outcome))
 
 
 def _outcome_bars(ax: plt.Axes, groups: list[str], evals: dict[str, list[Any]]) -> None:

@@ -36,3 +36,13 @@ def wilson_interval(rate: float, n: int, *, z: float = 1.96) -> tuple[float, flo
     centre = (rate + z * z / (2 * n)) / (1 + z * z / n)
     half = z * np.sqrt(rate * (1 - rate) / n + z * z / (4 * n * n)) / (1 + z * z / n)
     return float(centre - half), float(centre + half)
+
+
+def rate_interval(rates: np.ndarray, n_trials: int) -> tuple[float, float, float]:
+    """A rate and its 95% interval: the mean over seeds with a bootstrap interval when ``rates`` holds
+    several seeds, else the one seed's rate with the Wilson interval of its ``n_trials`` trials."""
+    rates = np.asarray(rates, dtype=float)
+    if rates.size > 1:
+        mean, low, high = mean_ci(rates)
+        return float(mean), float(low), float(high)
+    return float(rates[0]), *wilson_interval(float(rates[0]), n_trials)

@@ -33,6 +33,7 @@ from thesis_lib.profiles import budget, current_profile
 from thesis_lib.registry import register_claims, register_figure
 from thesis_lib.runner import run_jobs, warm_cache
 from thesis_lib.seeding import spawn_seeds
+from thesis_lib.stats import rate_interval
 
 BASE_SEED = 2018
 EVAL_SEED = 5_300  # the fixed episodes of every evaluation suite (thesis sec. 5.3 is missing; REC)
@@ -605,6 +606,30 @@ def c14_verdict(m: tuple[float, float, float, float]) -> Verdict:
     return _relative_verdict(success + int(m[2] <= m[3]), 2)
 
 
+def success_interval(evals: list[Evaluation]) -> tuple[float, float, float]:
+    """The goal rate of ``evals`` (one per seed) and its 95% interval (:func:`stats.rate_interval`)."""
+    return rate_interval(np.array([e.success for e in evals]), len(evals[0].outcome))
+
+
+def separated_verdict(m: tuple[tuple[float, float, float], tuple[float, float, float]]) -> Verdict:
+    """A claim that setting A succeeds more often than setting B, from their (rate, low, high): confirmed
+    or refuted only when the two 95% intervals are disjoint; where they overlap, the runs cannot tell."""
+    (a, a_low, a_high), (b, b_low, b_high) = m
+    if a_low > b_high:
+        return Verdict.CONFIRMED
+    if b_low > a_high:
+        return Verdict.REFUTED
+    return Verdict.NOT_TESTABLE
+
+
+def separated_text(m: tuple[tuple[float, float, float], ...]) -> str:
+    """``"3% (1%-8%)"``-style rates, and whether the intervals overlap."""
+    rates = " vs ".join(f"{r:.0%} ({low:.0%}-{high:.0%})" for r, low, high in m)
+    tell = "overlap, so these runs cannot tell the settings apart" if separated_verdict(m) is Verdict.NOT_TESTABLE \
+        else "are disjoint"
+    return f"{rates}; the 95% intervals {tell}"
+
+
 def _relative_verdict(better: int, of: int) -> Verdict:
     return Verdict.CONFIRMED if better == of else Verdict.PARTLY if better else Verdict.REFUTED
 
@@ -752,10 +777,10 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         if_run(("fixed layout",), id="C13", statement="Re-drawing start, target and obstacles at random gives "
                "better learning and generalisation than one fixed layout", source="thesis 001 sec. 5.2.3",
               thesis_value=None,
-              measured=lambda: (e0("baseline", lambda e: e.success), e0("fixed layout", lambda e: e.success)),
-              predicate=lambda m: m[0] > m[1],
-              fmt=lambda m: f"success on unseen E0 layouts: random layouts {m[0]:.0%}, one fixed layout {m[1]:.0%}"
-              + seeds_note),
+              measured=lambda: (success_interval(abl.evals[("baseline", "E0")]),
+                                success_interval(abl.evals[("fixed layout", "E0")])),
+              predicate=separated_verdict,
+              fmt=lambda m: f"success on unseen E0 layouts, random layouts vs one fixed layout: {separated_text(m)}"),
         judge(id="C14", statement="Continuous control was preferred over discrete actions so as not to restrict "
               "the robot's movements: DDPG against a DQN over a 5 x 3 action grid, same world, steps and seed",
               source="thesis 001 ch. 1", thesis_value=None,
@@ -766,8 +791,9 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
               f"{m[3]:.2f}" + seeds_note),
         if_run(("no normalisation",), id="C15", statement="Batch normalisation helps (the thesis's design choice)",
               source="thesis 001 sec. 4.1, 5.2.4", thesis_value=None,
-              measured=lambda: (e0("baseline", lambda e: e.success), e0("no normalisation", lambda e: e.success)),
-              predicate=lambda m: m[0] > m[1],
-              fmt=lambda m: f"E0 success with BN {m[0]:.0%}, without {m[1]:.0%}" + seeds_note),
+              measured=lambda: (success_interval(abl.evals[("baseline", "E0")]),
+                                success_interval(abl.evals[("no normalisation", "E0")])),
+              predicate=separated_verdict,
+              fmt=lambda m: f"E0 success with BN vs without: {separated_text(m)}"),
     ]
     return records
