@@ -164,8 +164,7 @@ def plot_ablations(results: Any) -> plt.Figure:
     bars.legend(fontsize=8)
     x = np.arange(len(names))
     clearance = [np.mean([np.nanmean(e.mean_clearance) for e in results.evals[(n, "E0")]]) for n in names]
-    ratio = [np.mean([np.nanmean(e.path_ratio) if np.isfinite(e.path_ratio).any() else np.nan
-                      for e in results.evals[(n, "E0")]]) for n in names]
+    ratio = [np.mean([e.mean_path_ratio for e in results.evals[(n, "E0")]]) for n in names]
     quality.bar(x - 0.2, clearance, 0.4, label="mean clearance (m)", color="#56B4E9")
     quality.bar(x + 0.2, ratio, 0.4, label="path / straight line (goals)", color="#E69F00")
     quality.set_xticks(x, labels, rotation=20, ha="right")

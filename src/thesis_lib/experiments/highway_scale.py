@@ -23,7 +23,7 @@ import numpy as np
 from thesis_lib import plotting_highway as plotting
 from thesis_lib.envs import deeptraffic as dt
 from thesis_lib.experiments import highway
-from thesis_lib.references import StoredRun, load, register_stored
+from thesis_lib.references import load, register_stored
 from thesis_lib.registry import register_figure
 from thesis_lib.runner import run_jobs, warm_cache
 from thesis_lib.seeding import spawn_seeds
@@ -75,13 +75,6 @@ class CurveSummary:
         return cls(np.array(d["mean"], float), np.array(d["sd"], float), np.array(d["median"], float),
                    int(d["best_iteration"]), float(d["heldout_mean"]), tuple(d["heldout_ci"]), float(d["fit_seconds"]))
 
-    @classmethod
-    def stored(cls, run: StoredRun, batch: str) -> CurveSummary:
-        return cls.from_data(run.data[batch])
-
-    @classmethod
-    def stored_one(cls, run: StoredRun, batch: str, index: int) -> CurveSummary:
-        return cls.from_data(run.data[batch][index])
 
 
 @dataclass(frozen=True)
@@ -140,8 +133,8 @@ def scale_comparison(profile: str | None = None) -> ScaleComparison:
     run = load(REFERENCE)
     full = highway.protocol(REFERENCE_PROFILE)
     thesis = Scale(f"thesis scale ({full.batch_transitions:,} transitions, stored)", full.batch_transitions,
-                   full.fqi_iterations, full.min_samples_split, CurveSummary.stored(run, "batch_r"),
-                   CurveSummary.stored(run, "batch_e"),
+                   full.fqi_iterations, full.min_samples_split, CurveSummary.from_data(run.data["batch_r"]),
+                   CurveSummary.from_data(run.data["batch_e"]),
                    highway.BatchRSeeds(run.array("seed_iterations").astype(int), run.array("seed_means")))
     return ScaleComparison(build, thesis, run.describe())
 
@@ -198,7 +191,7 @@ def seed_spread(profile: str | None = None) -> SeedSpread:
         return spread  # the stored seeds ran another protocol: not comparable
     run = load(SEEDS_REFERENCE)
     n = len(run.data["batch_r"])
-    stored_curves = {batch: [CurveSummary.stored_one(run, batch, i) for i in range(n)]
+    stored_curves = {batch: [CurveSummary.from_data(d) for d in run.data[batch]]
                      for batch in ("batch_r", "batch_e")}
     return SeedSpread([*spread.seeds, *run.config["seeds"]], [*spread.batch_r, *stored_curves["batch_r"]],
                       [*spread.batch_e, *stored_curves["batch_e"]], [False] + [True] * n, run.describe())

@@ -161,6 +161,11 @@ class Evaluation:
     def success(self) -> float:
         return self.rate("goal")
 
+    @property
+    def mean_path_ratio(self) -> float:
+        """Mean path length over the straight-line distance, over the goal episodes (NaN without one)."""
+        return float(np.nanmean(self.path_ratio)) if np.isfinite(self.path_ratio).any() else float("nan")
+
 
 #: Episodes of an evaluation played side by side, one env each (:mod:`thesis_lib.algorithms.rollout`).
 LANES = 100
@@ -590,11 +595,6 @@ def c12_text(m: dict) -> str:
             f"p99 {p99}")
 
 
-def _path_ratio(e: Evaluation) -> float:
-    """Mean path length over the straight-line distance, over the goal episodes (NaN without one)."""
-    return float(np.nanmean(e.path_ratio)) if np.isfinite(e.path_ratio).any() else float("nan")
-
-
 def c14_verdict(m: tuple[float, float, float, float]) -> Verdict:
     """C14 from (DDPG success, DQN success, DDPG path ratio, DQN path ratio): continuous control is
     borne out by as many goals as the discrete agent, and by paths no longer than its where both
@@ -734,7 +734,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                "obstacles, compared with the terminal rewards alone (and a step cost)", source="thesis 001 sec. 5.2.2",
               thesis_value=None,
               measured=lambda: tuple(e0(n, stat) for n in ("baseline", "no shaping")
-                                     for stat in (_path_ratio, lambda e: np.mean(e.mean_clearance))),
+                                     for stat in (lambda e: e.mean_path_ratio, lambda e: np.mean(e.mean_clearance))),
               predicate=lambda m: Verdict.NOT_TESTABLE if not (np.isfinite(m[0]) and np.isfinite(m[2])) else
               _relative_verdict(int(m[0] <= m[2]) + int(m[1] >= m[3]), 2),
               fmt=lambda m: f"path ratio {m[0]:.2f} vs {m[2]:.2f} (no shaping); mean clearance {m[1]:.2f} m vs "
@@ -785,7 +785,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
               "the robot's movements: DDPG against a DQN over a 5 x 3 action grid, same world, steps and seed",
               source="thesis 001 ch. 1", thesis_value=None,
               measured=(e0("baseline", lambda e: e.success), _mean([r.e0.success for r in discrete]),
-                        e0("baseline", _path_ratio), _mean([_path_ratio(r.e0) for r in discrete])),
+                        e0("baseline", lambda e: e.mean_path_ratio), _mean([r.e0.mean_path_ratio for r in discrete])),
               predicate=c14_verdict,
               fmt=lambda m: f"E0 success DDPG {m[0]:.0%} vs DQN {m[1]:.0%}; path ratio (goals) {m[2]:.2f} vs "
               f"{m[3]:.2f}" + seeds_note),

@@ -30,7 +30,7 @@ from thesis_lib.experiments import navigation as nav
 from thesis_lib.profiles import budget, current_profile
 from thesis_lib.references import StoredRun, load, register_stored
 from thesis_lib.registry import register_figure
-from thesis_lib.runner import run_jobs
+from thesis_lib.runner import run_jobs, warm_cache
 from thesis_lib.seeding import seed_everything, spawn_seeds
 
 NOTEBOOK = "notebooks/navigation/ablations.md"
@@ -175,8 +175,6 @@ def _trained(profile: str | None, names: tuple[str, ...]) -> tuple[dict, dict]:
 def stored_ablation_runs() -> dict:
     """The ablations the book profile does not train while building, trained and evaluated at that
     profile (five runs of 30,000 steps, one of them at the wider widths: about 20 minutes on two cores)."""
-    from thesis_lib.runner import warm_cache
-
     warm_cache([(nav.train_run, config, seed) for _, config, seed in ablation_jobs(STORED_PROFILE, stored_names())],
                desc="stored ablations")
     curves, evals = _trained(STORED_PROFILE, stored_names())
