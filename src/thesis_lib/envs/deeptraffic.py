@@ -41,6 +41,8 @@ N_CARS = 20
 EGO = 0
 EGO_START_LANE = 3
 EGO_ROW_PX = 525.0
+MAX_OTHER_AGENTS = 10  # the game caps otherAgents at 10
+CLONE_START_GAS = 1.7
 CAMERA_SPEED = 1.5
 LATERAL_STEP_PX = 20.0 / 30.0
 WRAP_TOP_PX, RESPAWN_BOTTOM_PX = -68.0, 734.0
@@ -95,6 +97,10 @@ class DeepTrafficConfig:
     reward : {"mph", "deeptraffic"}
         "mph": the mean ego speed over the decision interval; "deeptraffic": the game's
         ``(N - 60) / 20`` with N the sum of ``c a`` over the last 30 frames (= 0.075 mph - 3).
+    other_agents : int
+        The game's ``otherAgents``: cars 1..other_agents are clones of the ego, driven by the same
+        policy through their own learning input (engine 2.0 only, at most 10, default 0; thesis 002
+        never uses them). The run's score is then the mean speed of the ego and its clones.
     """
 
     engine: str = "2.0"
@@ -105,6 +111,7 @@ class DeepTrafficConfig:
     frames_per_run: int = 2000
     observation: str = "grid"
     reward: str = "mph"
+    other_agents: int = 0
 
     def __post_init__(self) -> None:
         _check_choice("engine", self.engine, ENGINES)
@@ -115,6 +122,9 @@ class DeepTrafficConfig:
         _check_range("patches_behind", self.patches_behind, 0, 10)
         _check_range("frames_per_decision", self.frames_per_decision, 1, 10_000)
         _check_range("frames_per_run", self.frames_per_run, 1, 10_000_000)
+        _check_range("other_agents", self.other_agents, 0, MAX_OTHER_AGENTS)
+        if self.other_agents and self.engine != "2.0":
+            raise ValueError(f"other_agents={self.other_agents} needs engine '2.0': engine 1.x has no clones")
 
     @property
     def window_lanes(self) -> int:
