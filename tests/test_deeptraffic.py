@@ -277,3 +277,133 @@ def test_renderings_are_rgb_images() -> None:
     assert grid.shape == (25 * 4, 5 * 4, 3)
     with pytest.raises(ValueError, match="overlay"):
         render_road(batch, 0, overlay="lidar")
+
+
+# --- clones of the ego (otherAgents) ---------------------------------------------------------------
+
+
+def clone_policy(name: str, config: dt.DeepTrafficConfig) -> dt.Policy:
+    return dt.gap_seeking_policy(config) if name == "gap-seeking" else dt.fixed_policy(name)
+
+
+@settings(max_examples=10, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(1, dt.MAX_OTHER_AGENTS),
+    driver=st.sampled_from(["gap-seeking", "left", "right", "accelerate", "decelerate"]),
+    actions=st.lists(st.integers(0, 4), min_size=3, max_size=8),
+)
+def test_clones_keep_the_invariants_and_the_determinism(seed: int, n: int, driver: str, actions: list[int]) -> None:
+    """With n clones driven by a policy of their observation: no overlap, speeds, gas and lanes in
+    range on every frame; the same seed gives the same trajectory, alone or inside a batch."""
+    config = dt.DeepTrafficConfig(other_agents=n, observation="compact")
+    keys = dt.run_keys(seed, 3)
+    together = dt.TrafficBatch(config, keys, clone_policy=clone_policy(driver, config))
+    alone = dt.TrafficBatch(config, keys[2:], clone_policy=clone_policy(driver, config))
+    for a in actions:
+        obs_t, r_t = together.decide(a, on_frame=check_invariants)
+        obs_a, r_a = alone.decide(a)
+        np.testing.assert_array_equal(obs_t[2:], obs_a)
+        np.testing.assert_array_equal(r_t[2:], r_a)
+    np.testing.assert_array_equal(together.x[2:], alone.x)
+    np.testing.assert_array_equal(together.gas[2:], alone.gas)
+
+
+class RecordingPolicy:
+    """Accelerates, and records for every call the frame and whether the input was the calling
+    clone's own (its four car features at the end of the observation)."""
+
+    def __init__(self) -> None:
+        self.batch: dt.TrafficBatch | None = None
+        self.calls: list[tuple[int, int]] = []
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        batch = self.batch
+        if batch is not None:
+            car = (batch.frame % 30) // 3 or 10
+            np.testing.assert_allclose(obs[:, -4:], batch.ego_features(car), rtol=1e-6)
+            self.calls.append((batch.frame, car))
+        return np.full(len(obs), dt.ACCELERATE)
+
+
+def test_clones_decide_on_staggered_frames_from_their_own_input() -> None:
+    config = dt.DeepTrafficConfig(other_agents=3, observation="compact", frames_per_run=200)
+    recorder = RecordingPolicy()
+    batch = dt.TrafficBatch(config, dt.run_keys(4, 5), clone_policy=recorder)
+    np.testing.assert_array_equal(batch.gas[:, 1:4], 1.7)  # clones start at a = 1.7
+    assert (batch.gas[:, 4:] < 1.35).all() and (batch.gas[:, dt.EGO] == 2.0).all()
+    recorder.batch = batch
+    while not batch.run_over:
+        batch.decide(dt.NOOP)
+    expected = [(f, (f % 30) // 3) for f in range(1, 200) if f % 30 in (3, 6, 9)]
+    assert recorder.calls == expected
+    decisions = [sum(1 for _, car in expected if car == i) for i in (1, 2, 3)]
+    np.testing.assert_allclose(batch.gas[:, 1:4], np.broadcast_to(1.7 + 0.02 * np.array(decisions), (5, 3)))
+    assert (batch.gas[:, dt.EGO] == 2.0).all()
+
+
+def test_the_score_with_clones_is_the_mean_speed_of_the_ego_and_its_clones() -> None:
+    config = dt.DeepTrafficConfig(other_agents=4, observation="compact", frames_per_run=300)
+    policy = dt.gap_seeking_policy(config)
+    batch = dt.TrafficBatch(config, dt.run_keys(11, 6), clone_policy=policy)
+    speeds = [dt.MPH_PER_PX_FRAME * batch.safety * batch.gas]  # frame 0, simulated by the reset
+    obs = batch.observe()
+    while not batch.run_over:
+        obs, _ = batch.decide(policy(obs), on_frame=lambda b: speeds.append(dt.MPH_PER_PX_FRAME * b.safety * b.gas))
+    speeds = np.stack(speeds)  # (frames, B, 20)
+    np.testing.assert_allclose(batch.run_mph(), speeds[:, :, :5].mean(axis=(0, 2)), atol=0.01)
+    np.testing.assert_allclose(batch.run_mph(ego_only=True), speeds[:, :, 0].mean(axis=0), atol=0.01)
+    assert not np.allclose(batch.run_mph(), batch.run_mph(ego_only=True))
+    result = dt.evaluate(policy, config, runs=6, seed=11)
+    np.testing.assert_array_equal(result.runs_mph, batch.run_mph())
+    np.testing.assert_array_equal(result.ego_runs_mph, batch.run_mph(ego_only=True))
+    solo = dt.evaluate(policy, dt.DeepTrafficConfig(observation="compact", frames_per_run=300), runs=6, seed=11)
+    np.testing.assert_array_equal(solo.runs_mph, solo.ego_runs_mph)
+
+
+def test_a_wrapping_clone_keeps_its_gas_and_a_game_car_gets_a_new_one() -> None:
+    config = dt.DeepTrafficConfig(other_agents=1)
+    batch = dt.TrafficBatch(config, dt.run_keys(2, 1), clone_policy=dt.fixed_policy("noop"))
+    batch.gas[0, 1], batch.gas[0, 5] = 1.9, 1.9
+    batch.y[0, 1], batch.y[0, 5] = dt.WRAP_BOTTOM_PX + 1, dt.WRAP_TOP_PX - 1
+    batch._wrap()
+    assert batch.y[0, 1] == dt.RESPAWN_TOP_PX and batch.y[0, 5] == dt.RESPAWN_BOTTOM_PX
+    assert batch.gas[0, 1] == 1.9 and 1.0 <= batch.gas[0, 5] < 1.35
+
+
+def test_clones_need_a_policy_engine_2_and_at_most_ten() -> None:
+    with pytest.raises(ValueError, match="clone_policy"):
+        dt.TrafficBatch(dt.DeepTrafficConfig(other_agents=2), dt.run_keys(0, 2))
+    with pytest.raises(ValueError, match="clone_policy"):
+        gym.make("thesis_lib/DeepTraffic-v0", other_agents=2)
+    with pytest.raises(ValueError, match="engine"):
+        dt.DeepTrafficConfig(other_agents=2, engine="1.x")
+    with pytest.raises(ValueError, match="other_agents"):
+        dt.DeepTrafficConfig(other_agents=11)
+    def one_too_many(obs: np.ndarray) -> np.ndarray:
+        return np.zeros(len(obs) + 1, dtype=int)
+
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(other_agents=1), dt.run_keys(0, 2), clone_policy=one_too_many)
+    with pytest.raises(ValueError, match="clone policy must return 2 actions"):
+        batch.decide(dt.NOOP)  # clone 1 decides on frame 3
+    with pytest.raises(ValueError, match="one per road"):
+        dt.evaluate(one_too_many, dt.DeepTrafficConfig(frames_per_run=100), runs=2)
+
+
+def test_env_with_clones_passes_the_gymnasium_checker_and_draws_them() -> None:
+    config = dt.DeepTrafficConfig(observation="compact", other_agents=3)
+    env = gym.make("thesis_lib/DeepTraffic-v0", observation="compact", other_agents=3,
+                   clone_policy=dt.gap_seeking_policy(config), render_mode="rgb_array")
+    check_env(env.unwrapped)
+    env.reset(seed=1)
+    image = env.render()
+    assert (image == np.array([200, 60, 200], np.uint8)).all(axis=-1).any()  # the clones' colour
+    vector = dt.DeepTrafficVectorEnv(2, clone_policy=dt.fixed_policy("right"), other_agents=2)
+    vector.reset(seed=0)
+    vector.step(np.array([0, 3]))
+    out = subprocess.run(
+        [sys.executable, "-m", "thesis_lib.envs.deeptraffic", "evaluate", "--policy", "left", "--other-agents", "2",
+         "--runs", "3", "--frames", "200", "--json"],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    assert json.loads(out)["runs"] == 3

@@ -210,11 +210,15 @@ class TrafficBatch:
     Call :meth:`reset`, then :meth:`decide` with one action per road at each decision frame.
     State arrays have shape ``(B, 20)`` (car 0 is the ego): ``x``, ``y`` (px, the front bumper),
     ``lane``, ``gas`` (a), ``safety`` (c). ``grid`` is the stamped map, shape ``(B, 7, 70)``.
+
+    With ``config.other_agents = n > 0``, cars 1..n are clones of the ego: ``clone_policy`` (the
+    policy driving the ego, as a rule) chooses their actions from their own learning input.
     """
 
     config: DeepTrafficConfig
     keys: np.ndarray
     frame: int = 0
+    clone_policy: Callable[[np.ndarray], np.ndarray] | None = field(default=None, repr=False)
     x: np.ndarray = field(init=False, repr=False)
     y: np.ndarray = field(init=False, repr=False)
     lane: np.ndarray = field(init=False, repr=False)
@@ -225,6 +229,8 @@ class TrafficBatch:
         self.keys = np.atleast_1d(np.asarray(self.keys, dtype=np.uint64))
         if self.keys.ndim != 1:
             raise ValueError("keys must be a 1-D array of run keys")
+        _check_clone_policy(self.config, self.clone_policy)
+        self._controlled = np.arange(N_CARS) <= self.config.other_agents  # the ego and its clones
         b = self.n_runs
         self._rows = np.arange(b)
         self._padded = np.zeros((b, _PADDED_LANES, _PADDED_ROWS))
@@ -245,6 +251,7 @@ class TrafficBatch:
         self.scroll = np.full(b, CAMERA_SPEED)
         self.safety = np.full((b, N_CARS), 2.0)
         self.speed_sum = np.zeros(b)  # sum of the ego's c a over the run
+        self.score_sum = self.speed_sum if not self.config.other_agents else np.zeros(b)  # ... and its clones' mean
         self.interval_sum = np.zeros(b)  # N of the game: sum of c a since the last decision
         self.passed = np.zeros(b, dtype=np.int64)
         self._action = np.zeros(b, dtype=np.int64)
@@ -280,6 +287,7 @@ class TrafficBatch:
         self.y = row * PATCH_PX
         self.y[:, EGO] = EGO_ROW_PX
         self.gas = self._game_gas(uniform(self.keys[:, None], 0, _STREAM_INIT_GAS, self._slots))
+        self.gas[:, 1 : 1 + self.config.other_agents] = CLONE_START_GAS
         self.gas[:, EGO] = 2.0
 
     def _place_1_x(self) -> None:
@@ -315,17 +323,20 @@ class TrafficBatch:
         self._stamp(ca, footprint)
         # 3. forward safety system of every car.
         self.safety = self._forward_safety()
-        # 4. random lane changes of the game cars.
-        self._random_lane_changes()
+        # 4. random lane changes of the game cars; 5. the clones whose turn it is decide.
+        self._lane_changes(*self._clone_decisions())
         # 6. restamp the ego (10 x its speed in engine 1.x, so that its cut-out shows it).
         ego_ca = self.safety[:, EGO] * self.gas[:, EGO]
         self._stamp_ego(ego_ca if cfg.engine == "2.0" else 10.0 * ego_ca, footprint)
-        # 7. accumulate the ego's speed.
+        # 7. accumulate the ego's speed (the run's score: the ego's and its clones' mean speed).
         self.speed_sum += ego_ca
+        if cfg.other_agents:
+            self.score_sum += (self.safety * self.gas)[:, self._controlled].mean(axis=1)
         self.interval_sum += ego_ca
 
     def _wrap(self) -> None:
-        """Endless traffic: a game car leaving the road re-enters at the other end, new lane and gas.
+        """Endless traffic: a car leaving the road re-enters at the other end, in a new lane; a game
+        car also gets a new gas, a clone keeps the gas its policy set (REC: the rules do not say).
 
         The lane is drawn uniformly among those whose entry is free (REC: the rules draw it among
         all seven, which can drop a car onto another one just off the screen); when no lane is free,
@@ -358,7 +369,7 @@ class TrafficBatch:
         self.y[runs, cars] = entry
         self.lane[runs, cars] = lane
         self.x[runs, cars] = LANE_PX * lane + 4.0
-        self.gas[runs, cars] = self._game_gas(u_gas)
+        self.gas[runs, cars] = np.where(self._controlled[cars], self.gas[runs, cars], self._game_gas(u_gas))
         self._ahead[runs, cars] = entry < self.y[runs, EGO]
 
     def _count_passes(self) -> None:
@@ -470,16 +481,42 @@ class TrafficBatch:
         clear = ((cells == self.config.empty) | (h >= 4)).all(axis=1)
         return settled & clear
 
-    def _random_lane_changes(self) -> None:
-        """Each game car tries a lane change with probability 0.01 - 0.004 c per frame."""
+    def _clone_decisions(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Spec sec. 3.2 step 5: clone i decides on frames G = 3 i (mod 30), from its own learning input.
+
+        Its gas changes at once; its lane-change requests, as (runs, cars, direction), are returned
+        to be resolved with the game cars' (:meth:`_lane_changes`).
+        """
+        requests = [np.zeros(0, dtype=np.int64)] * 3
+        period = self.config.frames_per_decision
+        for car in range(1, 1 + self.config.other_agents):
+            if self.frame % period != (3 * car) % period:
+                continue
+            assert self.clone_policy is not None
+            action = np.asarray(self.clone_policy(self.observe(car=car)), dtype=np.int64)
+            if action.shape != (self.n_runs,) or ((action < 0) | (action >= len(ACTIONS))).any():
+                raise ValueError(f"the clone policy must return {self.n_runs} actions in [0, {len(ACTIONS) - 1}]")
+            self._apply_gas(action, car)
+            runs = np.nonzero((action == LEFT) | (action == RIGHT))[0]
+            direction = np.where(action[runs] == LEFT, -1, 1)
+            requests = [np.concatenate(pair) for pair in zip(requests, (runs, np.full_like(runs, car), direction))]
+        return tuple(requests)  # type: ignore[return-value]
+
+    def _lane_changes(self, clone_runs: np.ndarray, clone_cars: np.ndarray, clone_direction: np.ndarray) -> None:
+        """Each game car tries a lane change with probability 0.01 - 0.004 c per frame; the clones'
+        requests join them, and all pass the lateral check on the same map."""
         p = 0.01 - 0.004 * self.safety
         u = uniform(self.keys[:, None], self.frame, _STREAM_LANE_CHANGE, self._slots)
-        attempt = u < p
-        attempt[:, EGO] = False
-        if not attempt.any():
+        attempt = (u < p) & ~self._controlled
+        if not attempt.any() and not len(clone_runs):
             return
         runs, cars = np.nonzero(attempt)
         direction = np.where(u[runs, cars] < p[runs, cars] / 2, -1, 1)
+        if len(clone_runs):
+            runs, cars = np.concatenate([clone_runs, runs]), np.concatenate([clone_cars, cars])
+            direction = np.concatenate([clone_direction, direction])
+            order = np.lexsort((cars, runs))  # by road, then car index: the lowest index claims first
+            runs, cars, direction = runs[order], cars[order], direction[order]
         ok = self.lane_change_allowed(runs, cars, direction)
         accepted = np.nonzero(ok)[0]
         keep = _first_claims(runs[accepted], self.lane[runs, cars][accepted] + direction[accepted], self.y[runs, cars][accepted])
@@ -488,10 +525,10 @@ class TrafficBatch:
 
     # --- decisions -----------------------------------------------------------------------------
 
-    def _apply_gas(self, action: np.ndarray) -> None:
-        up = (action == ACCELERATE) & (self.gas[:, EGO] < 2.0)
-        down = (action == DECELERATE) & (self.gas[:, EGO] > 0.0)
-        self.gas[:, EGO] = np.clip(self.gas[:, EGO] + GAS_STEP * (up.astype(float) - down), 0.0, 2.0)
+    def _apply_gas(self, action: np.ndarray, car: int = EGO) -> None:
+        up = (action == ACCELERATE) & (self.gas[:, car] < 2.0)
+        down = (action == DECELERATE) & (self.gas[:, car] > 0.0)
+        self.gas[:, car] = np.clip(self.gas[:, car] + GAS_STEP * (up.astype(float) - down), 0.0, 2.0)
 
     def _apply_lane_change(self, action: np.ndarray) -> None:
         direction = np.where(action == LEFT, -1, np.where(action == RIGHT, 1, 0))
@@ -511,7 +548,10 @@ class TrafficBatch:
         once; in 1.x accelerate and decelerate act on every frame of the interval. ``on_frame``,
         if given, is called with the batch after every frame (to draw an animation).
         """
-        action = np.broadcast_to(np.asarray(actions, dtype=np.int64), (self.n_runs,))
+        action = np.asarray(actions, dtype=np.int64)
+        if action.ndim > 1 or action.size not in (1, self.n_runs):
+            raise ValueError(f"actions must be one integer, or one per road ({self.n_runs}), not shape {action.shape}")
+        action = np.broadcast_to(action, (self.n_runs,))
         if ((action < 0) | (action >= len(ACTIONS))).any():
             raise ValueError(f"actions must be integers in [0, {len(ACTIONS) - 1}] ({', '.join(ACTIONS)})")
         self._action = action.copy()
@@ -547,42 +587,49 @@ class TrafficBatch:
 
     @property
     def mid_lane_change(self) -> np.ndarray:
-        return np.abs(self.x[:, EGO] - (LANE_PX * self.lane[:, EGO] + 4.0)) >= 0.5
+        return self._mid_change(EGO)
 
-    def run_mph(self) -> np.ndarray:
-        """The game's per-run score so far: mean ego speed over the frames, truncated to 0.01 mph."""
-        mean = MPH_PER_PX_FRAME * self.speed_sum / (self.frame + 1)
+    def _mid_change(self, car: int) -> np.ndarray:
+        return np.abs(self.x[:, car] - (LANE_PX * self.lane[:, car] + 4.0)) >= 0.5
+
+    def run_mph(self, ego_only: bool = False) -> np.ndarray:
+        """The game's per-run score so far: mean ego speed over the frames, truncated to 0.01 mph.
+
+        With clones the game scores the mean speed of the ego and its clones; ``ego_only`` gives the
+        ego's alone.
+        """
+        mean = MPH_PER_PX_FRAME * (self.speed_sum if ego_only else self.score_sum) / (self.frame + 1)
         return np.floor(mean * 100.0 + 1e-9) / 100.0
 
     # --- observations --------------------------------------------------------------------------
 
-    def window(self) -> np.ndarray:
-        """The learning-input cut-out of the raw map, shape (B, patches, lanes); off-road is 0."""
+    def window(self, car: int = EGO) -> np.ndarray:
+        """The learning-input cut-out of the raw map around ``car`` (the ego, or a clone), shape
+        (B, patches, lanes); off-road is 0."""
         cfg = self.config
-        lanes = self.lane[:, EGO, None, None] + np.arange(-cfg.lanes_side, cfg.lanes_side + 1)[None, None, :]
-        rows = np.floor(self.y[:, EGO] / PATCH_PX).astype(np.int64)[:, None, None] + np.arange(
+        lanes = self.lane[:, car, None, None] + np.arange(-cfg.lanes_side, cfg.lanes_side + 1)[None, None, :]
+        rows = np.floor(self.y[:, car] / PATCH_PX).astype(np.int64)[:, None, None] + np.arange(
             -cfg.patches_ahead, cfg.patches_behind
         )[None, :, None]
         return self.read(self._rows[:, None, None], lanes, rows)
 
-    def ego_features(self) -> np.ndarray:
-        """Ego speed (mph), lane, gas and mid-lane-change flag, shape (B, 4)."""
-        return np.stack(
-            [self.ego_mph, self.lane[:, EGO].astype(float), self.gas[:, EGO], self.mid_lane_change.astype(float)],
-            axis=1,
-        )
+    def ego_features(self, car: int = EGO) -> np.ndarray:
+        """Speed (mph), lane, gas and mid-lane-change flag of the ego (or a clone), shape (B, 4)."""
+        mph = MPH_PER_PX_FRAME * self.safety[:, car] * self.gas[:, car]
+        mid_change = self._mid_change(car).astype(float)
+        return np.stack([mph, self.lane[:, car].astype(float), self.gas[:, car], mid_change], axis=1)
 
-    def observe(self, observation: str | None = None) -> np.ndarray:
-        """The ego's observation in every road, shape (B, obs_dim), float32.
+    def observe(self, observation: str | None = None, car: int = EGO) -> np.ndarray:
+        """The observation of the ego (or of clone ``car``) in every road, shape (B, obs_dim), float32.
 
         ``observation`` overrides the config's encoding (e.g. to draw the relative grid of a road
         that the learner sees through another encoding).
         """
         config = self.config if observation is None else replace(self.config, observation=observation)
-        window = self.window()
+        window = self.window(car)
         if config.engine == "1.x" and config.observation != "grid":
             window = np.where(self._ego_cells(), window / 10.0, window)  # undo the ego's own 10x stamp
-        return encode(window, self.ego_features(), config).astype(np.float32)
+        return encode(window, self.ego_features(car), config).astype(np.float32)
 
     def _ego_cells(self) -> np.ndarray:
         """Which cells of the cut-out (B, patches, lanes) the ego's own footprint covers."""
@@ -707,9 +754,14 @@ def gap_seeking_policy(config: DeepTrafficConfig) -> Policy:
 
 @dataclass(frozen=True)
 class Evaluation:
-    """Per-run scores (mean ego mph over the run's frames, truncated to 0.01 as the game does)."""
+    """Per-run scores (mean ego mph over the run's frames, truncated to 0.01 as the game does).
+
+    With clones (``other_agents > 0``) the game's score ``runs_mph`` is the mean speed of the ego and
+    its clones, and ``ego_runs_mph`` holds the ego's own; without, the two are the same.
+    """
 
     runs_mph: np.ndarray
+    ego_runs_mph: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def mean(self) -> float:
@@ -742,9 +794,10 @@ def evaluate(
 ) -> Evaluation:
     """The DeepTraffic evaluation protocol: ``runs`` runs of ``config.frames_per_run`` frames.
 
-    The policy is called once per decision frame on the observations of every road at once. A
-    run's score is its mean ego speed in mph over all its frames; the game reports the median over
-    500 runs of 2000 frames, thesis 002 (Fig 5.5) the mean and standard deviation.
+    The policy is called once per decision frame on the observations of every road at once (and,
+    with ``config.other_agents`` clones, also drives them). A run's score is its mean ego speed in mph
+    over all its frames (with clones, the ego's and its clones' mean); the game reports the median
+    over 500 runs of 2000 frames, thesis 002 (Fig 5.5) the mean and standard deviation.
 
     ``n_jobs > 1`` splits the runs among that many processes (the policy must then be picklable).
     Each run's traffic depends on its own key only, so for a policy that is a function of the
@@ -755,22 +808,23 @@ def evaluate(
         raise ValueError(f"n_jobs={n_jobs!r} must be at least 1")
     keys = run_keys(seed, runs)
     if n_jobs == 1:
-        return Evaluation(np.concatenate([
-            _run_scores(policy, config, keys[start : start + batch_size]) for start in range(0, runs, batch_size)
-        ]))
-    import joblib
+        scores = [_run_scores(policy, config, keys[start : start + batch_size]) for start in range(0, runs, batch_size)]
+    else:
+        import joblib
 
-    chunks = np.array_split(keys, n_jobs)
-    scores = joblib.Parallel(n_jobs=n_jobs)(joblib.delayed(_run_scores)(policy, config, chunk) for chunk in chunks)
-    return Evaluation(np.concatenate(scores))
+        chunks = np.array_split(keys, n_jobs)
+        scores = joblib.Parallel(n_jobs=n_jobs)(joblib.delayed(_run_scores)(policy, config, chunk) for chunk in chunks)
+    game, ego = (np.concatenate(parts) for parts in zip(*scores))
+    return Evaluation(game, ego)
 
 
-def _run_scores(policy: Policy, config: DeepTrafficConfig, keys: np.ndarray) -> np.ndarray:
-    batch = TrafficBatch(config, keys)
+def _run_scores(policy: Policy, config: DeepTrafficConfig, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The game's score and the ego's own speed for each run (the clones, if any, drive by ``policy``)."""
+    batch = TrafficBatch(config, keys, clone_policy=policy)
     obs = batch.observe()
     while not batch.run_over:
         obs, _ = batch.decide(np.asarray(policy(obs)))
-    return batch.run_mph()
+    return batch.run_mph(), batch.run_mph(ego_only=True)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -784,14 +838,20 @@ class DeepTrafficEnv(gym.Env):
     The reward is the mean speed (mph) over those frames (or the game's affine version). There are
     no terminal states (the safety system rules out collisions); an episode is truncated when
     another full decision interval would not fit in ``frames_per_run`` frames: 66 steps for 2000.
+
+    ``settings`` are those of :class:`DeepTrafficConfig`; with ``other_agents > 0``, ``clone_policy``
+    (a policy on a batch of observations, e.g. a frozen copy of the agent's) drives the clones.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(self, render_mode: str | None = None, **settings: object) -> None:
+    def __init__(self, render_mode: str | None = None, clone_policy: Policy | None = None,
+                 **settings: object) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode={render_mode!r} is not allowed; choose None or 'rgb_array'")
         self.config = DeepTrafficConfig(**settings)  # type: ignore[arg-type]
+        _check_clone_policy(self.config, clone_policy)
+        self.clone_policy = clone_policy
         self.render_mode = render_mode
         self.action_space, self.observation_space = _spaces(self.config)
         self._batch: TrafficBatch | None = None
@@ -799,7 +859,7 @@ class DeepTrafficEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         key = self.np_random.integers(0, 2**63, dtype=np.uint64)
-        self._batch = TrafficBatch(self.config, np.array([key], dtype=np.uint64))
+        self._batch = TrafficBatch(self.config, np.array([key], dtype=np.uint64), clone_policy=self.clone_policy)
         return self._batch.observe()[0], self._info()
 
     def step(self, action):
@@ -849,10 +909,12 @@ class DeepTrafficVectorEnv(gym.vector.VectorEnv):
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
 
-    def __init__(self, num_envs: int, **settings: object) -> None:
+    def __init__(self, num_envs: int, clone_policy: Policy | None = None, **settings: object) -> None:
         if not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r} must be a positive integer")
         self.config = DeepTrafficConfig(**settings)  # type: ignore[arg-type]
+        _check_clone_policy(self.config, clone_policy)
+        self.clone_policy = clone_policy
         self.num_envs = num_envs
         self.single_action_space, self.single_observation_space = _spaces(self.config)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
@@ -861,7 +923,7 @@ class DeepTrafficVectorEnv(gym.vector.VectorEnv):
 
     def _new_roads(self) -> np.ndarray:
         keys = self.np_random.integers(0, 2**63, size=self.num_envs, dtype=np.uint64)
-        self._batch = TrafficBatch(self.config, keys)
+        self._batch = TrafficBatch(self.config, keys, clone_policy=self.clone_policy)
         return self._batch.observe()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -880,6 +942,14 @@ class DeepTrafficVectorEnv(gym.vector.VectorEnv):
             info = {"final_obs": obs, "_final_obs": truncated.copy()}
             obs = self._new_roads()
         return obs, reward.astype(np.float64), np.zeros(self.num_envs, dtype=bool), truncated, info
+
+
+def _check_clone_policy(config: DeepTrafficConfig, clone_policy: Policy | None) -> None:
+    if config.other_agents and clone_policy is None:
+        raise ValueError(f"other_agents={config.other_agents} needs a clone_policy to drive the clones "
+                         "(a policy on a batch of observations, as a rule the ego's)")
+    if clone_policy is not None and not callable(clone_policy):
+        raise ValueError(f"clone_policy must be callable, got {clone_policy!r}")
 
 
 def _spaces(config: DeepTrafficConfig) -> tuple[gym.spaces.Discrete, gym.spaces.Box]:
@@ -925,6 +995,7 @@ def _parser() -> argparse.ArgumentParser:
     ev.add_argument("--lanes-side", type=int, default=1)
     ev.add_argument("--patches-ahead", type=int, default=10)
     ev.add_argument("--patches-behind", type=int, default=0)
+    ev.add_argument("--other-agents", type=int, default=0, help="clones of the ego, driven by the same policy (0-10)")
     ev.add_argument("--seed", type=int, default=EVALUATION_SEED)
     ev.add_argument("--json", action="store_true", help="print one JSON object")
     return parser
@@ -939,6 +1010,7 @@ def main(argv: list[str] | None = None) -> int:
             patches_ahead=args.patches_ahead,
             patches_behind=args.patches_behind,
             frames_per_run=args.frames,
+            other_agents=args.other_agents,
         )
         result = evaluate(fixed_policy(args.policy, seed=args.seed), config, runs=args.runs, seed=args.seed)
     except ValueError as error:

@@ -2,9 +2,10 @@
 
 :func:`render_road` draws one road of a :class:`~thesis_lib.envs.deeptraffic.TrafficBatch` top-down,
 as the game shows it (Fig 5.1): seven lanes, forward is up, game cars coloured by speed, the ego
-in red. Overlays show what the ego's rules and learner see: ``"safety"`` the cells its safety system
-checks (Fig 5.2a: four patches ahead, and the lateral bands of a lane change; red where they block),
-``"perception"`` the learning-input cut-out (Fig 5.2b). :func:`render_relative_grid` draws the
+in red, its clones (if any) in magenta. Overlays show what the ego's rules and learner see:
+``"safety"`` the cells its safety system checks (Fig 5.2a: four patches ahead, and the lateral
+bands of a lane change; red where they block), ``"perception"`` the learning-input cut-out
+(Fig 5.2b). :func:`render_relative_grid` draws the
 reconstructed relative grid of the FQI input (Fig 5.4). Everything is numpy rasterising, so that an
 animation of hundreds of frames costs little.
 """
@@ -29,6 +30,7 @@ from thesis_lib.envs.deeptraffic import (
 ROAD = np.array([60, 60, 66], np.uint8)
 MARKING = np.array([200, 200, 200], np.uint8)
 EGO_COLOUR = np.array([220, 30, 40], np.uint8)
+CLONE_COLOUR = np.array([200, 60, 200], np.uint8)  # the ego's clones (otherAgents), if any
 CLEAR = np.array([60, 200, 90], np.float64)
 BLOCKED = np.array([240, 60, 50], np.float64)
 WINDOW = np.array([90, 160, 255], np.float64)
@@ -74,6 +76,7 @@ def render_road(batch: TrafficBatch, run: int = 0, *, overlay: str | None = None
             image[start : start + 4 * scale, max(column - 1, 0) : column + 1] = MARKING
     mph = MPH_PER_PX_FRAME * batch.safety[run] * batch.gas[run]
     colours = speed_colour(mph)
+    colours[1 : 1 + batch.config.other_agents] = CLONE_COLOUR
     colours[EGO] = EGO_COLOUR
     for car in range(batch.x.shape[1]):
         top, left = int(batch.y[run, car] * scale), int(batch.x[run, car] * scale)
