@@ -136,3 +136,19 @@ def test_dqn_trains_on_parallel_roads() -> None:
 def test_stable_baselines3_trains_on_the_roads() -> None:
     scores = highway.sb3_run(highway.SB3Config(total_steps=1_200, eval_runs=3), seed=0)
     assert scores.shape == (3,) and ((scores > 0) & (scores <= 80)).all()
+
+
+def test_clone_runs_keep_the_game_score_and_the_ego_speed() -> None:
+    from thesis_lib.experiments import highway_clones
+
+    env = replace(TINY.env, frames_per_run=331)  # 11 decisions
+    config = highway_clones.ClonesConfig(replace(TINY, env=env), (0, 3))
+    runs = highway_clones.clones_run(config, 0)
+    assert runs.counts == (0, 3)
+    for name in highway_clones.POLICIES:
+        assert runs.score[name].shape == runs.ego[name].shape == (2, TINY.eval_runs)
+        np.testing.assert_array_equal(runs.score[name][0], runs.ego[name][0])  # no clones: the ego's speed
+    with_clones = replace(env, other_agents=3)
+    direct = dt.evaluate(dt.gap_seeking_policy(with_clones), with_clones, runs=TINY.eval_runs)
+    np.testing.assert_array_equal(runs.score["gap-seeking"][1], direct.runs_mph)
+    np.testing.assert_array_equal(runs.ego["gap-seeking"][1], direct.ego_runs_mph)

@@ -35,6 +35,24 @@ def plot_dt_baselines(runs: dict[str, np.ndarray]) -> plt.Figure:
     return fig
 
 
+def plot_clones(data: Any) -> plt.Figure:
+    """The game's score (the ego and its clones) and the ego's own speed against the number of clones."""
+    use_style()
+    fig, ax = plt.subplots(figsize=(7.0, 3.8), layout="constrained")
+    counts = np.asarray(data.counts)
+    for (name, score), colour in zip(data.score.items(), ("#0072B2", "#009E73")):
+        label = BASELINE_LABELS.get(name, name)
+        for runs, style, what in ((score, "-", "score (ego and clones)"), (data.ego[name], "--", "ego alone")):
+            mean, low, high = mean_ci(runs.T)
+            ax.errorbar(counts, mean, yerr=[mean - low, high - mean], color=colour, linestyle=style, marker="o",
+                        capsize=3, label=f"{label}: {what}")
+    ax.set_xticks(counts)
+    ax.set_xlabel("clones of the ego (otherAgents)")
+    ax.set_ylabel(f"mean speed of a run (mph), {data.score[name].shape[1]} runs")
+    ax.legend(fontsize="small", ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.2))
+    return fig
+
+
 def _iteration_panels(axes: Any, titles: tuple[str, ...]) -> None:
     """Title each panel and put FQI iterations (integers) on its x-axis."""
     for ax, title in zip(axes, titles):

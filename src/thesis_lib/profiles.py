@@ -89,13 +89,14 @@ BUDGETS: Mapping[str, Mapping[str, Mapping[str, int]]] = MappingProxyType(
                 # extra-trees size, evaluation runs, DQN transitions; the highway-env cross-check.
                 # batch_r_seeds: seeds of FQI on batch R (Fig 5.5a), the main experiment's included; the
                 # book profile cannot afford more than its one within its 15-minute build.
+                # clone_counts: numbers of clones of the ego (otherAgents) evaluated beside none.
                 "smoke": MappingProxyType(
                     {"batch_transitions": 1_320, "fqi_iterations": 3, "n_trees": 10, "min_samples_split": 5,
                      "eval_runs": 20, "dqn_steps": 3_000, "dqn_eval_every": 1_000, "dqn_eval_runs": 10,
                      "tree_transitions": 660, "tree_iterations": 6, "tree_eval_runs": 10,
                      "highway_env_transitions": 120, "highway_env_dqn_steps": 200, "highway_env_episodes": 2,
                      "highway_env_fqi_iterations": 3, "seeds": 2,
-                     "batch_r_seeds": 1}
+                     "batch_r_seeds": 1, "clone_counts": (10,)}
                 ),
                 "book": MappingProxyType(
                     {"batch_transitions": 19_800, "fqi_iterations": 20, "n_trees": 50, "min_samples_split": 5,
@@ -103,7 +104,7 @@ BUDGETS: Mapping[str, Mapping[str, Mapping[str, int]]] = MappingProxyType(
                      "tree_transitions": 4_950, "tree_iterations": 20, "tree_eval_runs": 100,
                      "highway_env_transitions": 1_500, "highway_env_dqn_steps": 1_500,
                      "highway_env_episodes": 10, "highway_env_fqi_iterations": 10, "seeds": 3,
-                     "batch_r_seeds": 1}
+                     "batch_r_seeds": 1, "clone_counts": (2, 5, 10)}
                 ),
                 "thesis": MappingProxyType(
                     {"batch_transitions": 49_500, "fqi_iterations": 30, "n_trees": 50, "min_samples_split": 2,
@@ -111,7 +112,7 @@ BUDGETS: Mapping[str, Mapping[str, Mapping[str, int]]] = MappingProxyType(
                      "tree_transitions": 19_800, "tree_iterations": 30, "tree_eval_runs": 500,
                      "highway_env_transitions": 20_000, "highway_env_dqn_steps": 20_000,
                      "highway_env_episodes": 50, "highway_env_fqi_iterations": 30, "seeds": 5,
-                     "batch_r_seeds": 5}
+                     "batch_r_seeds": 5, "clone_counts": (2, 5, 10)}
                 ),
             }
         ),

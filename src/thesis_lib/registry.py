@@ -34,6 +34,7 @@ EXPERIMENT_MODULES: tuple[str, ...] = (
     "thesis_lib.experiments.highway",
     "thesis_lib.experiments.highway_env_check",
     "thesis_lib.experiments.highway_scale",
+    "thesis_lib.experiments.highway_clones",
 )
 
 

@@ -825,7 +825,7 @@ def precompute(profile: str | None = None) -> int:
     iterate evaluated), then DQN, the highway-env cross-check, stable-baselines3, and the smaller runs.
     Returns how many were computed (0 when all were cached).
     """
-    from thesis_lib.experiments import highway_env_check
+    from thesis_lib.experiments import highway_clones, highway_env_check
 
     calls = [
         (fqi_experiment_run, protocol(profile), BASE_SEED),
@@ -837,6 +837,7 @@ def precompute(profile: str | None = None) -> int:
         *((tree_family_run, config, seed) for config, seed in [*tree_jobs(profile), *encoding_jobs(profile)]),
         (reward_identity_run, small_protocol(profile), BASE_SEED + 3),
         (baselines_run, protocol(profile), BASE_SEED),
+        (highway_clones.clones_run, highway_clones.clones_config(profile), BASE_SEED),
     ]
     return warm_cache(calls, desc="Part III experiments")
 
