@@ -5,6 +5,7 @@
 Measures (one process, one thread):
 - the batched evaluation protocol: ``runs`` x ``frames`` frames of the do-nothing policy
   (target: the full 500 x 2000 evaluation of one policy in 5 s or less on one core);
+- the same with 10 clones of the ego (the game's ``otherAgents``), which the policy also drives;
 - the gymnasium view (one road): decisions per second, and frames per second (30 per decision);
 - highway-env's ``highway-fast-v0``: steps (decisions) per second, with random actions.
 
@@ -28,8 +29,8 @@ import numpy as np  # noqa: E402
 from thesis_lib.envs import deeptraffic as dt  # noqa: E402
 
 
-def batched_evaluation(runs: int, frames: int) -> dict[str, float]:
-    config = dt.DeepTrafficConfig(frames_per_run=frames)
+def batched_evaluation(runs: int, frames: int, other_agents: int = 0) -> dict[str, float]:
+    config = dt.DeepTrafficConfig(frames_per_run=frames, other_agents=other_agents)
     start = time.perf_counter()
     dt.evaluate(dt.fixed_policy("noop"), config, runs=runs)
     seconds = time.perf_counter() - start
@@ -81,11 +82,13 @@ def main() -> None:
         pass
     result = {
         "batched": batched_evaluation(args.runs, args.frames),
+        "batched_clones": batched_evaluation(args.runs, args.frames, dt.MAX_OTHER_AGENTS),
         "single": single_env(args.decisions),
         "highway_fast": highway_env(args.decisions),
     }
     result["ratios"] = {
         "batched_over_single_frames": result["batched"]["frames_per_s"] / result["single"]["frames_per_s"],
+        "clones_over_none_seconds": result["batched_clones"]["seconds"] / result["batched"]["seconds"],
         "single_over_highway_decisions": result["single"]["decisions_per_s"]
         / result["highway_fast"]["decisions_per_s"],
     }
@@ -95,6 +98,8 @@ def main() -> None:
     b, s, h, r = result["batched"], result["single"], result["highway_fast"], result["ratios"]
     print(f"batched evaluation: {args.runs} runs x {args.frames} frames in {b['seconds']:.2f} s "
           f"({b['frames_per_s']:,.0f} frames/s; target <= 5 s for 500 x 2000)")
+    print(f"  with {dt.MAX_OTHER_AGENTS} clones:    {result['batched_clones']['seconds']:.2f} s "
+          f"({r['clones_over_none_seconds']:.2f}x the time without)")
     print(f"single env:         {s['decisions_per_s']:,.0f} decisions/s ({s['frames_per_s']:,.0f} frames/s)")
     print(f"highway-fast-v0:    {h['decisions_per_s']:,.0f} decisions/s")
     print(f"ratio batched / single (frames):       {r['batched_over_single_frames']:.1f}x")
