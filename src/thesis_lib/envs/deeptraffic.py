@@ -487,7 +487,8 @@ class TrafficBatch:
         Its gas changes at once; its lane-change requests, as (runs, cars, direction), are returned
         to be resolved with the game cars' (:meth:`_lane_changes`).
         """
-        requests = [np.zeros(0, dtype=np.int64)] * 3
+        none = np.zeros(0, dtype=np.int64)
+        runs, cars, directions = [none], [none], [none]
         period = self.config.frames_per_decision
         for car in range(1, 1 + self.config.other_agents):
             if self.frame % period != (3 * car) % period:
@@ -497,10 +498,11 @@ class TrafficBatch:
             if action.shape != (self.n_runs,) or ((action < 0) | (action >= len(ACTIONS))).any():
                 raise ValueError(f"the clone policy must return {self.n_runs} actions in [0, {len(ACTIONS) - 1}]")
             self._apply_gas(action, car)
-            runs = np.nonzero((action == LEFT) | (action == RIGHT))[0]
-            direction = np.where(action[runs] == LEFT, -1, 1)
-            requests = [np.concatenate(pair) for pair in zip(requests, (runs, np.full_like(runs, car), direction))]
-        return tuple(requests)  # type: ignore[return-value]
+            moving = np.nonzero((action == LEFT) | (action == RIGHT))[0]
+            runs.append(moving)
+            cars.append(np.full_like(moving, car))
+            directions.append(np.where(action[moving] == LEFT, -1, 1))
+        return np.concatenate(runs), np.concatenate(cars), np.concatenate(directions)
 
     def _lane_changes(self, clone_runs: np.ndarray, clone_cars: np.ndarray, clone_direction: np.ndarray) -> None:
         """Each game car tries a lane change with probability 0.01 - 0.004 c per frame; the clones'
