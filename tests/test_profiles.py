@@ -35,6 +35,8 @@ def test_budgets_grow_from_smoke_to_thesis():
                 smoke, book, thesis = -smoke, -book, -thesis
             if key in {"batch_size", "all_ablations"}:  # protocol choices, not budgets (thesis 001)
                 continue
+            if isinstance(smoke, tuple):  # a list of settings to run: more of them is the bigger budget
+                smoke, book, thesis = len(smoke), len(book), len(thesis)
             assert smoke <= book <= thesis, (experiment, key)
 
 
