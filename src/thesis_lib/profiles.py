@@ -104,7 +104,7 @@ BUDGETS: Mapping[str, Mapping[str, Mapping[str, int]]] = MappingProxyType(
                      "tree_transitions": 4_950, "tree_iterations": 20, "tree_eval_runs": 100,
                      "highway_env_transitions": 1_500, "highway_env_dqn_steps": 1_500,
                      "highway_env_episodes": 10, "highway_env_fqi_iterations": 10, "seeds": 3,
-                     "batch_r_seeds": 1, "clone_counts": (2, 10)}
+                     "batch_r_seeds": 1, "clone_counts": (10,)}
                 ),
                 "thesis": MappingProxyType(
                     {"batch_transitions": 49_500, "fqi_iterations": 30, "n_trees": 50, "min_samples_split": 2,

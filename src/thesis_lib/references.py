@@ -120,10 +120,11 @@ def _commit() -> str:
 def store(name: str, *, directory: Path | None = None) -> Path:
     """Compute the stored run ``name`` with the library as it is and write its JSON file; return the path."""
     stored = spec(name)
+    # the commit and library the run starts from: the checkout may move on while it runs
+    provenance = {"command": f"python -m thesis_lib store {name}", "commit": _commit(), "library": library_fingerprint()}
     start = time.perf_counter()
     data = stored.compute()
-    provenance = {
-        "command": f"python -m thesis_lib store {name}", "commit": _commit(), "library": library_fingerprint(),
+    provenance |= {
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d"),
         "machine": f"{os.cpu_count()} CPUs, {platform.machine()}, Python {platform.python_version()}",
         "wall_time_s": round(time.perf_counter() - start, 1),

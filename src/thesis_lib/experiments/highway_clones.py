@@ -64,7 +64,7 @@ def clones_run(config: ClonesConfig, seed: int) -> CloneRuns:
                  notebook=highway.NOTEBOOK_SIMULATOR, plot=plotting.plot_clones)
 def clones(profile: str | None = None) -> CloneRuns:
     """Do-nothing and the gap-seeking heuristic with no clones and the profile's ``clone_counts``
-    (2 and 10 in the book), ``eval_runs`` runs each."""
+    (10 in the book), ``eval_runs`` runs each."""
     runs = run_jobs(clones_run, [(clones_config(profile), highway.BASE_SEED)], desc="clones")[0]
     alone = highway.baselines(profile)  # no clones: the score is the ego's speed
     return CloneRuns((0, *runs.counts), {k: np.vstack([alone[k], v]) for k, v in runs.score.items()},
