@@ -139,7 +139,7 @@ def test_ego_lane_change_is_refused_into_a_car_or_off_the_road() -> None:
     assert not batch.lane_change_allowed(np.array([0]), np.array([0]), np.array([-1]))[0]
     # Put a car right beside the ego, in lane 1: the change to lane 1 must be refused.
     batch.lane[0, 1], batch.x[0, 1], batch.y[0, 1] = 1, 24.0, batch.y[0, dt.EGO]
-    batch._stamp(batch.safety * batch.gas, batch._footprint())
+    batch._stamp(batch.safety * batch.gas, batch._footprint(batch._front_rows()))
     assert not batch.lane_change_allowed(np.array([0]), np.array([0]), np.array([1]))[0]
 
 
@@ -153,8 +153,8 @@ def test_forward_safety_caps_speed_by_distance_and_by_the_car_ahead() -> None:
         batch.y[0, 1] = (np.floor(batch.y[0, dt.EGO] / 10) - patches - 3) * 10
         ca = np.zeros_like(batch.safety)
         ca[0, 1] = lead_ca
-        batch._stamp(ca, batch._footprint())
-        c = batch._forward_safety()[0, dt.EGO]
+        batch._stamp(ca, batch._footprint(batch._front_rows()))
+        c = batch._forward_safety(batch._front_rows())[0, dt.EGO]
         assert c == pytest.approx(min(cap, lead_ca / batch.gas[0, dt.EGO]))
 
 

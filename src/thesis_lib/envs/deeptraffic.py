@@ -55,6 +55,7 @@ _ROW_MARGIN = 7  # empty rows beyond each end of the world: the lateral check lo
 _PADDED_LANES, _PADDED_ROWS = N_LANES + 2, _LAST_ROW - _FIRST_ROW + 1 + 2 * _ROW_MARGIN
 _AHEAD = np.arange(1, 5)  # the forward safety check looks 1..4 patches ahead
 _STOP_CAP = 0.5 * (_AHEAD - 1)  # c <= 0, 0.5, 1, 1.5 for a car 1, 2, 3, 4 patches ahead
+_STAMP_ROWS = np.arange(4)  # a car covers its front bumper's row and the three behind it
 
 ENGINES = ("2.0", "1.x")
 OBSERVATIONS = ("grid", "relative", "compact")
@@ -169,15 +170,17 @@ def _check_range(name: str, value: object, low: int, high: int) -> None:
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_S27, _S30, _S31 = np.uint64(27), np.uint64(30), np.uint64(31)
 
 
 def _mix(z: np.ndarray) -> np.ndarray:
     """The SplitMix64 finaliser: a bijective avalanche hash of 64-bit words."""
-    z = z ^ (z >> np.uint64(30))
-    z = z * _M1
-    z = z ^ (z >> np.uint64(27))
-    z = z * _M2
-    return z ^ (z >> np.uint64(31))
+    z = z ^ (z >> _S30)  # a new array: the rest works in place on it
+    z *= _M1
+    z ^= z >> _S27
+    z *= _M2
+    z ^= z >> _S31
+    return z
 
 
 def uniform(keys: np.ndarray, frame: int, stream: int, slots: np.ndarray | int = 0) -> np.ndarray:
@@ -313,16 +316,17 @@ class TrafficBatch:
         # 1. move every car with the camera scroll, ease laterally toward its lane, wrap around.
         self.y -= ca - self.scroll[:, None]
         dx = LANE_PX * self.lane + 4.0 - self.x
-        self.x += np.clip(dx, -LATERAL_STEP_PX, LATERAL_STEP_PX)
+        self.x += np.minimum(np.maximum(dx, -LATERAL_STEP_PX), LATERAL_STEP_PX)  # np.clip, without its overhead
         self._wrap()
         # 2. the camera keeps the ego near row 52.5.
         self.scroll = CAMERA_SPEED - (self.y[:, EGO] - EGO_ROW_PX)
         self._count_passes()
         # ... and the map is stamped with every car's c a (last car index wins a shared cell).
-        footprint = self._footprint()
+        front = self._front_rows()
+        footprint = self._footprint(front)
         self._stamp(ca, footprint)
         # 3. forward safety system of every car.
-        self.safety = self._forward_safety()
+        self.safety = self._forward_safety(front)
         # 4. random lane changes of the game cars; 5. the clones whose turn it is decide.
         self._lane_changes(*self._clone_decisions())
         # 6. restamp the ego (10 x its speed in engine 1.x, so that its cut-out shows it).
@@ -351,7 +355,7 @@ class TrafficBatch:
             return
         entry = np.where(top[runs, cars], RESPAWN_BOTTOM_PX, RESPAWN_TOP_PX)
         first = np.zeros(len(runs), dtype=bool)  # one entry per road and end per frame
-        first[np.unique(np.stack([runs, entry]), axis=1, return_index=True)[1]] = True
+        first[np.unique(2 * runs + top[runs, cars], return_index=True)[1]] = True
         lane_left = LANE_PX * np.arange(N_LANES) + 4.0
         x_overlap = np.abs(self.x[runs][:, :, None] - lane_left) < CAR_WIDTH_PX
         x_overlap |= self.lane[runs][:, :, None] == np.arange(N_LANES)  # lanes being moved into
@@ -391,26 +395,28 @@ class TrafficBatch:
 
     def _front_rows(self) -> np.ndarray:
         """Row of each car's front bumper, held inside the world so that offsets up to the margin are safe."""
-        return np.clip(np.floor(self.y / PATCH_PX).astype(np.int64), _FIRST_ROW - 1, _LAST_ROW + 1)
+        return np.minimum(np.maximum(np.floor(self.y / PATCH_PX).astype(np.int64), _FIRST_ROW - 1), _LAST_ROW + 1)
 
     def read(self, runs: np.ndarray, lanes: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """Map values at any (run, lane, row): off-road lanes read 0, rows off the world read empty."""
-        lanes = np.clip(lanes, -1, N_LANES)
-        rows = np.clip(rows, _FIRST_ROW - _ROW_MARGIN, _LAST_ROW + _ROW_MARGIN)
+        lanes = np.minimum(np.maximum(lanes, -1), N_LANES)
+        rows = np.minimum(np.maximum(rows, _FIRST_ROW - _ROW_MARGIN), _LAST_ROW + _ROW_MARGIN)
         return self._padded.ravel()[self._flat(runs, lanes, rows)]
 
-    def _footprint(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lanes (B, C, 3) and rows (B, C, 4) of each car's stamp.
+    def _footprint(self, front: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lanes (B, C, 3) and front rows (B, C) of each car's stamp, which covers the rows
+        ``front + _STAMP_ROWS`` of those lanes; ``front`` is :meth:`_front_rows`.
 
         The game stamps the columns under x and x + 10 px, rows y..y+30 px. A car changing lanes
         is also stamped on its target lane from the moment the change is accepted (REC: in the
         game it shows there only once it is half-way across, so a car behind, or another car
         moving into the same lane, can run into it).
         """
-        lanes = np.floor(np.stack([self.x, self.x + 10.0], axis=-1) / LANE_PX).astype(np.int64)
-        lanes = np.concatenate([lanes, self.lane[..., None]], axis=-1)
-        rows = self._front_rows()[..., None] + np.arange(4)
-        return lanes, rows
+        lanes = np.empty((*self.x.shape, 3), dtype=np.int64)
+        lanes[..., 0] = np.floor(self.x / LANE_PX)
+        lanes[..., 1] = np.floor((self.x + 10.0) / LANE_PX)
+        lanes[..., 2] = self.lane
+        return lanes, front
 
     def _stamp(self, ca: np.ndarray, footprint: tuple[np.ndarray, np.ndarray]) -> None:
         """Stamp every car's footprint with its c a, in car order: a shared cell keeps the last car's.
@@ -418,9 +424,10 @@ class TrafficBatch:
         One assignment per car index (over all roads at once) makes the order explicit, which a
         single scatter with repeated indices would not guarantee.
         """
-        lanes, rows = footprint
-        cells = self._flat(self._rows[:, None, None, None], lanes[..., :, None], rows[..., None, :])
-        cells = cells.reshape(self.n_runs, N_CARS, -1).transpose(1, 0, 2).reshape(N_CARS, -1)
+        lanes, front = footprint
+        # car-major, so that each car's cells over all roads are one contiguous block
+        corners = self._flat(self._rows[None, :, None], lanes.transpose(1, 0, 2), front.T[..., None])  # (C, B, 3)
+        cells = (corners[..., None] + _STAMP_ROWS).reshape(N_CARS, -1)
         values = np.repeat(ca.T, cells.shape[1] // self.n_runs, axis=1)
         flat = self._padded.ravel()
         flat.fill(self.config.empty)
@@ -430,8 +437,8 @@ class TrafficBatch:
         self._padded[:, 1:-1, :_ROW_MARGIN] = self._padded[:, 1:-1, -_ROW_MARGIN:] = self.config.empty
 
     def _stamp_ego(self, value: np.ndarray, footprint: tuple[np.ndarray, np.ndarray]) -> None:
-        lanes, rows = footprint
-        cells = self._flat(self._rows[:, None, None], lanes[:, EGO, :, None], rows[:, EGO, None, :])
+        lanes, front = footprint
+        cells = self._flat(self._rows[:, None, None], lanes[:, EGO, :, None], front[:, EGO, None, None] + _STAMP_ROWS)
         self._padded.ravel()[cells.reshape(self.n_runs, -1)] = value[:, None]
 
     @property
@@ -440,31 +447,35 @@ class TrafficBatch:
         first = _ROW_MARGIN - _FIRST_ROW
         return self._padded[:, 1:-1, first : first + N_ROWS]
 
-    def _forward_safety(self) -> np.ndarray:
+    def _forward_safety(self, front: np.ndarray) -> np.ndarray:
         """Safety factor c of every car: slow down for a car up to 4 patches ahead, never outrun it.
 
         The game reads the column under the car's centre. A car changing lanes also reads the lanes
         under both edges of its body and its target lane (REC: reading the centre alone, it can run
         into a car in the lane it is leaving or entering, which its centre has not reached).
+        ``front`` is :meth:`_front_rows`.
         """
         centre = np.floor((self.x + CAR_WIDTH_PX / 2) / LANE_PX).astype(np.int64)
-        cap = self._cap(self._rows[:, None], centre, self._front_rows(), self.gas)
+        cap = self._cap(self._rows[:, None], centre, front, self.gas)
         moving = np.abs(self.x - (LANE_PX * self.lane + 4.0)) >= 0.5
         if moving.any():
             runs, cars = np.nonzero(moving)
-            x, front, gas = self.x[runs, cars], self._front_rows()[runs, cars], self.gas[runs, cars]
-            for lanes in (np.floor(x / LANE_PX), np.floor((x + CAR_WIDTH_PX - 1e-9) / LANE_PX), self.lane[runs, cars]):
-                cap[runs, cars] = np.minimum(cap[runs, cars], self._cap(runs, lanes.astype(np.int64), front, gas))
+            x = self.x[runs, cars]
+            lanes = np.stack([np.floor(x / LANE_PX), np.floor((x + CAR_WIDTH_PX - 1e-9) / LANE_PX), self.lane[runs, cars]])
+            edges = self._cap(runs, lanes.astype(np.int64), front[runs, cars], self.gas[runs, cars])  # (3, moving)
+            cap[runs, cars] = np.minimum(cap[runs, cars], edges.min(axis=0))
         return cap
 
     def _cap(self, runs: np.ndarray, lanes: np.ndarray, front: np.ndarray, gas: np.ndarray) -> np.ndarray:
         """The forward check on one column per car: c <= 0.5 (k - 1) and c <= lead / a for the first
-        occupied cell k = 1..4 patches ahead of the front bumper."""
-        lead = self._padded.ravel()[self._flat(runs[..., None], lanes[..., None], front[..., None] - _AHEAD)]
-        occupied = lead < self.config.empty
-        with np.errstate(divide="ignore", invalid="ignore"):
-            follow = lead / gas[..., None]  # a = 0 gives inf or nan: no cap from the car ahead
-        return np.where(occupied, np.fmin(_STOP_CAP, follow), 2.0).min(axis=-1)
+        occupied cell k = 1..4 patches ahead of the front bumper (all arguments broadcast together)."""
+        cells = self._flat(runs, lanes, front)
+        ahead = (-1,) + (1,) * cells.ndim  # the patches ahead on a new first axis: the min is over planes
+        lead = self._padded.ravel()[cells - _AHEAD.reshape(ahead)]
+        cap = np.divide(lead, gas, out=np.full(lead.shape, np.inf), where=gas != 0)  # a = 0: no cap from the car ahead
+        np.fmin(cap, _STOP_CAP.reshape(ahead), out=cap)
+        cap[lead >= self.config.empty] = 2.0  # no car in that cell
+        return cap.min(axis=0)
 
     def lane_change_allowed(self, runs: np.ndarray, cars: np.ndarray, direction: np.ndarray) -> np.ndarray:
         """The lateral safety check (spec sec. 3.2) for the listed (run, car, +-1) lane changes.
@@ -488,6 +499,8 @@ class TrafficBatch:
         to be resolved with the game cars' (:meth:`_lane_changes`).
         """
         none = np.zeros(0, dtype=np.int64)
+        if not self.config.other_agents:
+            return none, none, none
         runs, cars, directions = [none], [none], [none]
         period = self.config.frames_per_decision
         for car in range(1, 1 + self.config.other_agents):
@@ -636,9 +649,9 @@ class TrafficBatch:
     def _ego_cells(self) -> np.ndarray:
         """Which cells of the cut-out (B, patches, lanes) the ego's own footprint covers."""
         cfg = self.config
-        lanes, rows = self._footprint()
+        lanes, front = self._footprint(self._front_rows())
         columns = lanes[:, EGO] - self.lane[:, EGO, None] + cfg.lanes_side  # (B, 3)
-        patches = rows[:, EGO] - np.floor(self.y[:, EGO, None] / PATCH_PX).astype(np.int64) + cfg.patches_ahead
+        patches = front[:, EGO, None] + _STAMP_ROWS - np.floor(self.y[:, EGO, None] / PATCH_PX).astype(np.int64) + cfg.patches_ahead
         mask = np.zeros((self.n_runs, cfg.window_rows, cfg.window_lanes), dtype=bool)
         runs = np.broadcast_to(self._rows[:, None, None], (self.n_runs, 4, 3))
         p, g = np.broadcast_to(patches[:, :, None], runs.shape), np.broadcast_to(columns[:, None, :], runs.shape)
@@ -703,9 +716,17 @@ def _first_claims(runs: np.ndarray, lanes: np.ndarray, y: np.ndarray) -> np.ndar
     into the same gap of the lane between them; the first (lowest car index) keeps it.
     """
     keep = np.ones(len(runs), dtype=bool)
-    for j in range(1, len(runs)):
-        earlier = (runs[:j] == runs[j]) & (lanes[:j] == lanes[j]) & keep[:j]
-        keep[j] = not (earlier & (np.abs(y[:j] - y[j]) < 7 * PATCH_PX)).any()
+    # only changes into the same lane of the same road can clash: check those, in order
+    target = runs * (N_LANES + 2) + lanes + 1
+    order = np.argsort(target, kind="stable")
+    same = target[order[1:]] == target[order[:-1]]
+    shared = np.zeros(len(runs), dtype=bool)
+    shared[order[1:][same]] = shared[order[:-1][same]] = True
+    shared = np.nonzero(shared)[0]
+    for k, j in enumerate(shared[1:], start=1):
+        i = shared[:k]
+        earlier = (target[i] == target[j]) & keep[i]
+        keep[j] = not (earlier & (np.abs(y[i] - y[j]) < 7 * PATCH_PX)).any()
     return keep
 
 
