@@ -143,6 +143,20 @@ def test_ego_lane_change_is_refused_into_a_car_or_off_the_road() -> None:
     assert not batch.lane_change_allowed(np.array([0]), np.array([0]), np.array([1]))[0]
 
 
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(0, 40))
+def test_first_claims_keeps_the_first_of_two_changes_into_the_same_gap(seed: int, n: int) -> None:
+    """Against the rule read literally: a change is dropped when an earlier kept change of the same
+    road aims at the same lane less than 7 patches away."""
+    rng = np.random.default_rng(seed)
+    runs, lanes = np.sort(rng.integers(0, 3, n)), rng.integers(-1, dt.N_LANES + 1, n)
+    y = rng.uniform(0.0, 200.0, n)
+    expected = np.ones(n, dtype=bool)
+    for j in range(n):
+        expected[j] = not any(expected[i] and runs[i] == runs[j] and lanes[i] == lanes[j]
+                              and abs(y[i] - y[j]) < 7 * dt.PATCH_PX for i in range(j))
+    np.testing.assert_array_equal(dt._first_claims(runs, lanes, y), expected)
+
+
 def test_forward_safety_caps_speed_by_distance_and_by_the_car_ahead() -> None:
     batch = dt.TrafficBatch(dt.DeepTrafficConfig(), dt.run_keys(0, 1))
     batch.y[0, 2:] = 2000.0  # far away, unstamped

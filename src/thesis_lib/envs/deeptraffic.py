@@ -425,10 +425,10 @@ class TrafficBatch:
         single scatter with repeated indices would not guarantee.
         """
         lanes, front = footprint
-        # car-major, so that each car's cells over all roads are one contiguous block
-        corners = self._flat(self._rows[None, :, None], lanes.transpose(1, 0, 2), front.T[..., None])  # (C, B, 3)
-        cells = (corners[..., None] + _STAMP_ROWS).reshape(N_CARS, -1)
-        values = np.repeat(ca.T, cells.shape[1] // self.n_runs, axis=1)
+        # car-major, so that each car's cells over all roads are one contiguous block: (C, 4 rows, B x 3 lanes)
+        corners = self._flat(self._rows[:, None, None], lanes, front[..., None]).transpose(1, 0, 2).reshape(N_CARS, 1, -1)
+        cells = (corners + _STAMP_ROWS[:, None]).reshape(N_CARS, -1)
+        values = np.tile(np.repeat(ca.T, lanes.shape[-1], axis=1), (1, len(_STAMP_ROWS)))
         flat = self._padded.ravel()
         flat.fill(self.config.empty)
         for car in range(N_CARS):
@@ -461,8 +461,9 @@ class TrafficBatch:
         if moving.any():
             runs, cars = np.nonzero(moving)
             x = self.x[runs, cars]
-            lanes = np.stack([np.floor(x / LANE_PX), np.floor((x + CAR_WIDTH_PX - 1e-9) / LANE_PX), self.lane[runs, cars]])
-            edges = self._cap(runs, lanes.astype(np.int64), front[runs, cars], self.gas[runs, cars])  # (3, moving)
+            lanes = np.empty((3, len(runs)), dtype=np.int64)
+            lanes[0], lanes[1], lanes[2] = np.floor(x / LANE_PX), np.floor((x + CAR_WIDTH_PX - 1e-9) / LANE_PX), self.lane[runs, cars]
+            edges = self._cap(runs, lanes, front[runs, cars], self.gas[runs, cars])  # (3, moving)
             cap[runs, cars] = np.minimum(cap[runs, cars], edges.min(axis=0))
         return cap
 
@@ -472,7 +473,7 @@ class TrafficBatch:
         cells = self._flat(runs, lanes, front)
         ahead = (-1,) + (1,) * cells.ndim  # the patches ahead on a new first axis: the min is over planes
         lead = self._padded.ravel()[cells - _AHEAD.reshape(ahead)]
-        cap = np.divide(lead, gas, out=np.full(lead.shape, np.inf), where=gas != 0)  # a = 0: no cap from the car ahead
+        cap = lead / np.where(gas != 0, gas, np.nan)  # a = 0 gives nan, which fmin drops: no cap from the car ahead
         np.fmin(cap, _STOP_CAP.reshape(ahead), out=cap)
         cap[lead >= self.config.empty] = 2.0  # no car in that cell
         return cap.min(axis=0)
