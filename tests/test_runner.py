@@ -37,6 +37,22 @@ def test_second_run_is_served_from_the_cache(tmp_path):
     assert Path(config.log).read_text().count("call") == 5
 
 
+def test_cached_jobs_are_read_without_starting_workers(tmp_path, monkeypatch):
+    config = Config(4, str(tmp_path / "log"))
+    jobs = [(config, seed) for seed in range(4)]
+    first = runner.run_jobs(noisy_sum, jobs[1:3], n_jobs=2)
+    pools = []
+    real_parallel = runner.joblib.Parallel
+    monkeypatch.setattr(runner.joblib, "Parallel", lambda **kw: pools.append(kw) or real_parallel(**kw))
+    mixed = runner.run_jobs(noisy_sum, jobs, n_jobs=2)  # seeds 1 and 2 cached, 0 and 3 not
+    assert mixed == [noisy_sum(Config(4, str(tmp_path / "other")), seed) for seed in range(4)]
+    assert mixed[1:3] == first
+    assert Path(config.log).read_text().count("call") == 4  # only the two missing ones were computed
+    assert len(pools) == 1
+    assert runner.run_jobs(noisy_sum, jobs, n_jobs=2) == mixed
+    assert len(pools) == 1  # everything cached: no worker pool at all
+
+
 def test_cache_lives_in_the_configured_directory(tmp_path, monkeypatch):
     monkeypatch.setenv(runner.CACHE_ENV_VAR, str(tmp_path / "here"))
     assert runner.cache_dir() == tmp_path / "here"

@@ -133,17 +133,23 @@ def run_jobs(
             raise ValueError(f"each job must be a (config, seed) pair, got {job!r}")
     if n_jobs is None:
         n_jobs = int(os.environ.get("THESIS_N_JOBS", "0")) or (os.cpu_count() or 1)
-    n_jobs = max(1, min(n_jobs, len(jobs) or 1))
     location = str(cache_dir()) if cache else None
     if location is not None:
         Path(location).mkdir(parents=True, exist_ok=True)
 
     version = library_fingerprint()
-    tasks = (joblib.delayed(_cached_call)(fn, config, seed, location, version) for config, seed in jobs)
+    # cached results are read here: starting worker processes only to read them would cost seconds
+    in_cache = [location is not None and _memory(location).cache(_call).check_call_in_cache(fn, config, seed, version)
+                for config, seed in jobs]
+    todo = [job for job, hit in zip(jobs, in_cache) if not hit]
+    tasks = (joblib.delayed(_cached_call)(fn, config, seed, location, version) for config, seed in todo)
     # parallel_config, unlike Parallel(backend=...), also knows the external backends ("dask")
     backend_context = joblib.parallel_config(backend=backend) if backend else contextlib.nullcontext()
     with backend_context:
-        results = joblib.Parallel(n_jobs=n_jobs, return_as="generator")(tasks)
+        computed = iter(joblib.Parallel(n_jobs=max(1, min(n_jobs, len(todo))), return_as="generator")(tasks)
+                        if todo else ())
+        results = (_cached_call(fn, config, seed, location, version) if hit else next(computed)
+                   for (config, seed), hit in zip(jobs, in_cache))
         return list(progress(results, desc=desc or getattr(fn, "__name__", "jobs"), total=len(jobs)))
 
 
