@@ -86,6 +86,11 @@ def _call(fn: Callable[[Any, int], R], config: Any, seed: int, library_version: 
     return fn(config, seed)
 
 
+def _in_cache(fn: Callable[[Any, int], Any], config: Any, seed: int, location: str, library_version: str) -> bool:
+    """Whether ``fn(config, seed)`` of this library version is cached under ``location``."""
+    return _memory(location).cache(_call).check_call_in_cache(fn, config, seed, library_version)
+
+
 def _cached_call(
     fn: Callable[[Any, int], R], config: Any, seed: int, location: str | None, library_version: str
 ) -> R:
@@ -139,8 +144,7 @@ def run_jobs(
 
     version = library_fingerprint()
     # cached results are read here: starting worker processes only to read them would cost seconds
-    in_cache = [location is not None and _memory(location).cache(_call).check_call_in_cache(fn, config, seed, version)
-                for config, seed in jobs]
+    in_cache = [location is not None and _in_cache(fn, config, seed, location, version) for config, seed in jobs]
     todo = [job for job, hit in zip(jobs, in_cache) if not hit]
     tasks = (joblib.delayed(_cached_call)(fn, config, seed, location, version) for config, seed in todo)
     # parallel_config, unlike Parallel(backend=...), also knows the external backends ("dask")
@@ -170,10 +174,9 @@ def warm_cache(
     """
     location = str(cache_dir())
     Path(location).mkdir(parents=True, exist_ok=True)
-    cached = _memory(location).cache(_call)
     version = library_fingerprint()
     todo = [(fn, config, seed) for fn, config, seed in dict.fromkeys(calls)  # each distinct call once
-            if not cached.check_call_in_cache(fn, config, seed, version)]
+            if not _in_cache(fn, config, seed, location, version)]
     if not todo:
         return 0
     if n_jobs is None:

@@ -164,6 +164,11 @@ def _check_range(name: str, value: object, low: int, high: int) -> None:
         raise ValueError(f"{name}={value!r} must be an integer in [{low}, {high}]")
 
 
+def _clamp(values: np.ndarray, low: float, high: float) -> np.ndarray:
+    """``np.clip(values, low, high)`` for the frame's small arrays, without clip's call overhead."""
+    return np.minimum(np.maximum(values, low), high)
+
+
 # ----------------------------------------------------------------------------------------------
 # Counter-based randomness.
 
@@ -316,7 +321,7 @@ class TrafficBatch:
         # 1. move every car with the camera scroll, ease laterally toward its lane, wrap around.
         self.y -= ca - self.scroll[:, None]
         dx = LANE_PX * self.lane + 4.0 - self.x
-        self.x += np.minimum(np.maximum(dx, -LATERAL_STEP_PX), LATERAL_STEP_PX)  # np.clip, without its overhead
+        self.x += _clamp(dx, -LATERAL_STEP_PX, LATERAL_STEP_PX)
         self._wrap()
         # 2. the camera keeps the ego near row 52.5.
         self.scroll = CAMERA_SPEED - (self.y[:, EGO] - EGO_ROW_PX)
@@ -395,12 +400,12 @@ class TrafficBatch:
 
     def _front_rows(self) -> np.ndarray:
         """Row of each car's front bumper, held inside the world so that offsets up to the margin are safe."""
-        return np.minimum(np.maximum(np.floor(self.y / PATCH_PX).astype(np.int64), _FIRST_ROW - 1), _LAST_ROW + 1)
+        return _clamp(np.floor(self.y / PATCH_PX).astype(np.int64), _FIRST_ROW - 1, _LAST_ROW + 1)
 
     def read(self, runs: np.ndarray, lanes: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """Map values at any (run, lane, row): off-road lanes read 0, rows off the world read empty."""
-        lanes = np.minimum(np.maximum(lanes, -1), N_LANES)
-        rows = np.minimum(np.maximum(rows, _FIRST_ROW - _ROW_MARGIN), _LAST_ROW + _ROW_MARGIN)
+        lanes = _clamp(lanes, -1, N_LANES)
+        rows = _clamp(rows, _FIRST_ROW - _ROW_MARGIN, _LAST_ROW + _ROW_MARGIN)
         return self._padded.ravel()[self._flat(runs, lanes, rows)]
 
     def _footprint(self, front: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
