@@ -347,12 +347,15 @@ class DQNRunConfig:
       its ConvNetJS brain learned from (affine in mph, so the same task);
     - ``dqn``: the ConvNetJS-like configuration of :data:`thesis_lib.algorithms.dqn.DT_DQN`, with the
       profile's number of transitions;
-    - ``n_envs``: roads stepped together, each transition still followed by one update.
+    - ``n_envs``: roads stepped together, each transition still followed by one update. ConvNetJS
+      drives one road; 50 roads make a transition about three times cheaper to simulate than 10
+      (the batched frame's cost is mostly per call, not per road); the DQN page gives both
+      settings' final scores.
     """
 
     env: dt.DeepTrafficConfig = dt.DeepTrafficConfig(observation="grid", reward="deeptraffic")
     dqn: dqn_lib.DQNConfig = dqn_lib.DT_DQN
-    n_envs: int = 10
+    n_envs: int = 50
     eval_every: int = 10_000
     eval_runs: int = 50
     final_eval_runs: int = 500
@@ -455,15 +458,15 @@ def fig_5_3(profile: str | None = None) -> list[dict]:
 class SB3Config:
     """stable-baselines3's DQN with its own defaults, on the same env, transitions and gamma as DT-DQN.
 
-    Ten roads stepped together, a training round every step (ten transitions) with three gradient
-    steps: about SB3's default of one update per four transitions.
+    Fifty roads stepped together (as DT-DQN's), a training round every step (fifty transitions) with
+    fifteen gradient steps: about SB3's default of one update per four transitions.
     """
 
     env: dt.DeepTrafficConfig = dt.DeepTrafficConfig(observation="grid", reward="deeptraffic")
     total_steps: int = 50_000
     gamma: float = 0.9
-    n_envs: int = 10
-    gradient_steps: int = 3
+    n_envs: int = 50
+    gradient_steps: int = 15
     eval_runs: int = 500
 
 
