@@ -7,6 +7,8 @@ Measures (one process, one thread):
   (target: the full 500 x 2000 evaluation of one policy in 5 s or less on one core);
 - the same with 10 clones of the ego (the game's ``otherAgents``), which the policy also drives;
 - the gymnasium view (one road): decisions per second, and frames per second (30 per decision);
+- the vector env with 10 and with 50 roads (DQN's grid input, random actions): transitions per
+  second (why DT-DQN and the SB3 reference step 50 roads at once);
 - highway-env's ``highway-fast-v0``: steps (decisions) per second, with random actions.
 
 It prints each rate and the ratios between them. This is a benchmark, not a test: timings on shared
@@ -51,6 +53,18 @@ def single_env(decisions: int) -> dict[str, float]:
     return {"decisions_per_s": decisions / seconds, "frames_per_s": decisions * frames_per_decision / seconds}
 
 
+def vector_env(n_envs: int, transitions: int) -> dict[str, float]:
+    envs = dt.DeepTrafficVectorEnv(n_envs, observation="grid", reward="deeptraffic")
+    envs.reset(seed=0)
+    rng = np.random.default_rng(0)
+    steps = max(1, transitions // n_envs)
+    start = time.perf_counter()
+    for _ in range(steps):
+        envs.step(rng.integers(len(dt.ACTIONS), size=n_envs))
+    seconds = time.perf_counter() - start
+    return {"transitions_per_s": steps * n_envs / seconds}
+
+
 def highway_env(steps: int) -> dict[str, float]:
     import highway_env  # noqa: F401  (registers the environments)
 
@@ -72,6 +86,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=500)
     parser.add_argument("--frames", type=int, default=2000)
     parser.add_argument("--decisions", type=int, default=1000, help="steps of each single env")
+    parser.add_argument("--transitions", type=int, default=3000, help="transitions of each vector env")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     try:
@@ -84,11 +99,15 @@ def main() -> None:
         "batched": batched_evaluation(args.runs, args.frames),
         "batched_clones": batched_evaluation(args.runs, args.frames, dt.MAX_OTHER_AGENTS),
         "single": single_env(args.decisions),
+        "vector_10": vector_env(10, args.transitions),
+        "vector_50": vector_env(50, args.transitions),
         "highway_fast": highway_env(args.decisions),
     }
     result["ratios"] = {
         "batched_over_single_frames": result["batched"]["frames_per_s"] / result["single"]["frames_per_s"],
         "clones_over_none_seconds": result["batched_clones"]["seconds"] / result["batched"]["seconds"],
+        "vector_50_over_10_transitions": result["vector_50"]["transitions_per_s"]
+        / result["vector_10"]["transitions_per_s"],
         "single_over_highway_decisions": result["single"]["decisions_per_s"]
         / result["highway_fast"]["decisions_per_s"],
     }
@@ -101,6 +120,8 @@ def main() -> None:
     print(f"  with {dt.MAX_OTHER_AGENTS} clones:    {result['batched_clones']['seconds']:.2f} s "
           f"({r['clones_over_none_seconds']:.2f}x the time without)")
     print(f"single env:         {s['decisions_per_s']:,.0f} decisions/s ({s['frames_per_s']:,.0f} frames/s)")
+    print(f"vector env:         {result['vector_10']['transitions_per_s']:,.0f} transitions/s with 10 roads, "
+          f"{result['vector_50']['transitions_per_s']:,.0f} with 50 ({r['vector_50_over_10_transitions']:.1f}x)")
     print(f"highway-fast-v0:    {h['decisions_per_s']:,.0f} decisions/s")
     print(f"ratio batched / single (frames):       {r['batched_over_single_frames']:.1f}x")
     print(f"ratio single / highway-fast (decisions): {r['single_over_highway_decisions']:.1f}x")
