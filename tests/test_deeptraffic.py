@@ -157,6 +157,49 @@ def test_first_claims_keeps_the_first_of_two_changes_into_the_same_gap(seed: int
     np.testing.assert_array_equal(dt._first_claims(runs, lanes, y), expected)
 
 
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), decisions=st.integers(0, 6), engine=st.sampled_from(dt.ENGINES))
+def test_map_is_the_footprints_stamped_in_car_order_then_the_ego(seed: int, decisions: int, engine: str) -> None:
+    """The map against the rule stamped cell by cell: every car, in index order, writes its c a over
+    rows front..front+3 of the lanes under x, under x + 10 px and of its target lane (a later car
+    wins a shared cell); then the ego writes its new c a (ten times it in engine 1.x)."""
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(engine=engine), dt.run_keys(seed, 3))
+    rng = np.random.default_rng(seed)
+    for _ in range(decisions):
+        batch.decide(rng.integers(0, len(dt.ACTIONS), size=3))
+    ca = rng.uniform(0.0, 4.0, batch.safety.shape)  # values the dynamics would not give, to see whose cell is whose
+    footprint = batch._footprint(batch._front_rows())
+    batch._stamp(ca, footprint)
+    ego_value = rng.uniform(0.0, 4.0, 3)
+    batch._stamp_ego(ego_value, footprint)
+    config = batch.config
+    for run in range(3):
+        expected = np.full((dt.N_LANES, dt.N_ROWS), config.empty)
+
+        def stamp(car: int, value: float) -> None:
+            x, front = batch.x[run, car], int(np.floor(batch.y[run, car] / dt.PATCH_PX))
+            for lane in {int(np.floor(x / dt.LANE_PX)), int(np.floor((x + 10.0) / dt.LANE_PX)), int(batch.lane[run, car])}:
+                for row in range(front, front + 4):
+                    if 0 <= lane < dt.N_LANES and 0 <= row < dt.N_ROWS:
+                        expected[lane, row] = value
+
+        for car in range(dt.N_CARS):
+            stamp(car, ca[run, car])
+        stamp(dt.EGO, ego_value[run])
+        np.testing.assert_array_equal(batch.grid[run], expected)
+
+
+def test_a_shared_cell_keeps_the_later_car() -> None:
+    batch = dt.TrafficBatch(dt.DeepTrafficConfig(), dt.run_keys(0, 1))
+    batch.y[0, 1:] = 2000.0  # far away, unstamped
+    for car, row in ((3, 20), (7, 22)):  # car 7's first two rows are car 3's last two
+        batch.lane[0, car], batch.x[0, car], batch.y[0, car] = 1, 24.0, row * dt.PATCH_PX
+    ca = np.zeros_like(batch.safety)
+    ca[0, 3], ca[0, 7] = 1.0, 2.0
+    batch._stamp(ca, batch._footprint(batch._front_rows()))
+    np.testing.assert_array_equal(batch.grid[0, 1, 20:26], [1.0, 1.0, 2.0, 2.0, 2.0, 2.0])
+
+
 def test_forward_safety_caps_speed_by_distance_and_by_the_car_ahead() -> None:
     batch = dt.TrafficBatch(dt.DeepTrafficConfig(), dt.run_keys(0, 1))
     batch.y[0, 2:] = 2000.0  # far away, unstamped

@@ -14,6 +14,7 @@ from thesis_lib.algorithms.trees import (
     KDTreeRegressor,
     ensemble_kernel,
     make_regressor,
+    predict,
 )
 
 
@@ -160,3 +161,20 @@ def test_fqi_regressors_freeze_only_the_convergent_families():
     for name, convergent in CONVERGENT.items():
         factory = fqi_regressors(name, n_estimators=3, min_samples_split=5, random_state=0)
         assert (factory(1) is factory(2)) == convergent, name
+
+
+@pytest.mark.parametrize("name", ["bagging", "extra-trees"])
+def test_predict_gives_the_forest_s_own_predictions_bit_for_bit(name):
+    X = inputs_with_an_action_column(300, seed=1)
+    y = np.sin(3 * X[:, 0]) + X[:, 2]
+    forest = make_regressor(name, n_estimators=7, min_samples_split=2, random_state=0, n_jobs=1).fit(X, y)
+    queries = inputs_with_an_action_column(500, seed=2)
+    np.testing.assert_array_equal(predict(forest, queries), forest.predict(queries))
+    with pytest.raises(ValueError, match="features"):
+        predict(forest, queries[:, :2])
+
+
+def test_predict_of_another_regressor_is_its_own():
+    X = inputs_with_an_action_column(100)
+    tree = DecisionTreeRegressor(random_state=0).fit(X, X[:, 0])
+    np.testing.assert_array_equal(predict(tree, X[:10]), tree.predict(X[:10]))

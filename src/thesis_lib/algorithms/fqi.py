@@ -21,6 +21,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from thesis_lib.algorithms import trees
 from thesis_lib.algorithms.tabular import FiniteMDP, bellman_optimality
 from thesis_lib.progress import progress
 
@@ -111,7 +112,7 @@ def _state_action_rows(states: np.ndarray, n_actions: int) -> np.ndarray:
 
 
 def _predict(regressor, rows: np.ndarray) -> np.ndarray:
-    return np.asarray(regressor.predict(rows), dtype=float).reshape(len(rows))
+    return trees.predict(regressor, rows).reshape(len(rows))
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,7 +21,9 @@ Implemented here:
 - :func:`ensemble_kernel`, the kernel matrix of eq. 3.4 of any of these models or of a scikit-learn tree or
   forest;
 - :func:`make_regressor`, the five regressor families compared in sec. 3.3, and :data:`CONVERGENT`, which of
-  them keep a fixed kernel across FQI iterations.
+  them keep a fixed kernel across FQI iterations;
+- :func:`predict`, a regressor's predictions, a scikit-learn forest's summed tree by tree without the per-call
+  overhead that dominates its ``predict`` on the few thousand rows of one decision.
 """
 
 from __future__ import annotations
@@ -410,6 +412,28 @@ def ensemble_kernel(model, X_train, Z) -> sparse.csr_matrix:
         shape=(n_ids, len(X_train)),
     )
     return (to_leaves @ from_leaves).tocsr()
+
+
+def predict(regressor, X) -> np.ndarray:
+    """``regressor.predict(X)`` as a float array; for a fitted single-output scikit-learn forest with
+    ``n_jobs=1``, the same numbers bit for bit, computed without the forest's machinery.
+
+    scikit-learn's forest ``predict`` adds up its trees' predictions in order (with ``n_jobs=1``) and divides
+    by their number; on one decision's inputs (500 roads x 5 actions, for FQI's greedy policy) its per-tree
+    checks and dispatch cost about as much as the trees themselves. This sums ``tree_.predict`` of each
+    tree in the same order on the same float32 inputs. Inputs the forest would reject (wrong width, not
+    finite) go to its own ``predict``, which raises.
+    """
+    if (isinstance(regressor, (RandomForestRegressor, ExtraTreesRegressor)) and regressor.n_jobs in (None, 1)
+            and getattr(regressor, "n_outputs_", None) == 1 and not sparse.issparse(X)):
+        X32 = np.ascontiguousarray(X, dtype=np.float32)
+        if X32.ndim == 2 and X32.shape[1] == regressor.n_features_in_ and np.isfinite(X32).all():
+            total = np.zeros(len(X32))
+            for tree in regressor.estimators_:
+                total += tree.tree_.predict(X32)[:, 0]
+            total /= len(regressor.estimators_)
+            return total
+    return np.asarray(regressor.predict(X), dtype=float)
 
 
 def make_regressor(name: str, *, n_estimators: int, min_samples_split: int, random_state, n_jobs: int | None):

@@ -56,6 +56,7 @@ _PADDED_LANES, _PADDED_ROWS = N_LANES + 2, _LAST_ROW - _FIRST_ROW + 1 + 2 * _ROW
 _AHEAD = np.arange(1, 5)  # the forward safety check looks 1..4 patches ahead
 _STOP_CAP = 0.5 * (_AHEAD - 1)  # c <= 0, 0.5, 1, 1.5 for a car 1, 2, 3, 4 patches ahead
 _STAMP_ROWS = np.arange(4)  # a car covers its front bumper's row and the three behind it
+_EMPTY_ID, _OFF_ROAD_ID = N_CARS, N_CARS + 1  # occupant ids of an empty cell and of an off-road one
 
 ENGINES = ("2.0", "1.x")
 OBSERVATIONS = ("grid", "relative", "compact")
@@ -68,6 +69,7 @@ NOOP, ACCELERATE, DECELERATE, LEFT, RIGHT = range(5)
 # Streams of the counter-based generator.
 _STREAM_PLACE, _STREAM_LANE_CHANGE, _STREAM_RESPAWN_LANE, _STREAM_RESPAWN_GAS = range(4)
 _STREAM_INIT_LANE, _STREAM_INIT_GAS, _STREAM_INIT_ROW = range(4, 7)
+_STREAMS_RESPAWN = np.array([[_STREAM_RESPAWN_LANE], [_STREAM_RESPAWN_GAS]])  # both draws of a re-entry at once
 
 
 @dataclass(frozen=True)
@@ -188,13 +190,14 @@ def _mix(z: np.ndarray) -> np.ndarray:
     return z
 
 
-def uniform(keys: np.ndarray, frame: int, stream: int, slots: np.ndarray | int = 0) -> np.ndarray:
+def uniform(keys: np.ndarray, frame: int, stream: int | np.ndarray, slots: np.ndarray | int = 0) -> np.ndarray:
     """Uniform numbers in [0, 1), one per (run key, slot), for a given frame and stream.
 
-    ``keys`` has one 64-bit key per run (shape ``(B,)`` or broadcastable against ``slots``).
+    ``keys`` has one 64-bit key per run (shape ``(B,)`` or broadcastable against ``slots``); ``stream``
+    may be an array too, broadcast against them (several streams' draws in one call).
     """
     counter = (np.uint64(frame) * np.uint64(1 << 12) + np.asarray(slots, dtype=np.uint64)) * np.uint64(16)
-    counter = counter + np.uint64(stream)
+    counter = counter + np.asarray(stream, dtype=np.uint64)
     with np.errstate(over="ignore"):
         z = _mix(keys + _mix(counter * _GOLDEN + np.uint64(1)))
     return (z >> np.uint64(11)).astype(np.float64) * (1.0 / (1 << 53))
@@ -241,7 +244,11 @@ class TrafficBatch:
         self._controlled = np.arange(N_CARS) <= self.config.other_agents  # the ego and its clones
         b = self.n_runs
         self._rows = np.arange(b)
-        self._padded = np.zeros((b, _PADDED_LANES, _PADDED_ROWS))
+        self._occupant = np.full((b, _PADDED_LANES, _PADDED_ROWS), _EMPTY_ID, dtype=np.int8)
+        self._occupant[:, 0] = self._occupant[:, -1] = _OFF_ROAD_ID
+        self._values = np.zeros((b, N_CARS + 2))  # the map value of each occupant id
+        self._values[:, _EMPTY_ID] = self.config.empty
+        self._run_cell = (self._rows * (_PADDED_LANES * _PADDED_ROWS) + _PADDED_ROWS + _ROW_MARGIN - _FIRST_ROW)[:, None]
         self._slots = np.arange(N_CARS, dtype=np.uint64)[None, :]
         self._action = np.zeros(b, dtype=np.int64)
         self.reset()
@@ -371,8 +378,7 @@ class TrafficBatch:
         go = first & (n_free > 0)
         runs, cars, entry, free, n_free = runs[go], cars[go], entry[go], free[go], n_free[go]
         slots = cars.astype(np.uint64)
-        u_lane = uniform(self.keys[runs], self.frame, _STREAM_RESPAWN_LANE, slots)
-        u_gas = uniform(self.keys[runs], self.frame, _STREAM_RESPAWN_GAS, slots)
+        u_lane, u_gas = uniform(self.keys[runs], self.frame, _STREAMS_RESPAWN, slots)
         pick = np.minimum((u_lane * n_free).astype(np.int64), n_free - 1)
         lane = np.argmax(np.cumsum(free, axis=1) > pick[:, None], axis=1)
         self.y[runs, cars] = entry
@@ -393,10 +399,18 @@ class TrafficBatch:
     # the 70 visible rows, and cars off the screen can run into each other). A margin of one
     # off-road lane (value 0) on each side and _ROW_MARGIN empty rows at each end takes every
     # lookup beyond, so that each is a plain gather.
+    #
+    # The map is held as the id of the car stamped in each cell (``_occupant``, one byte a cell, with
+    # ids for empty and off-road) and the value each id stands for (``_values``, per road): the
+    # same map as a grid of values, at a fraction of the memory written every frame.
 
     def _flat(self, runs: np.ndarray, lanes: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """Flat index into the padded map; lanes in [-1, 7] and rows within the margins."""
         return (runs * _PADDED_LANES + lanes + 1) * _PADDED_ROWS + (rows + _ROW_MARGIN - _FIRST_ROW)
+
+    def _map_values(self, runs: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """The map values at flat indices ``cells`` of roads ``runs`` (broadcast together)."""
+        return self._values.ravel()[runs * (N_CARS + 2) + self._occupant.ravel()[cells]]
 
     def _front_rows(self) -> np.ndarray:
         """Row of each car's front bumper, held inside the world so that offsets up to the margin are safe."""
@@ -406,21 +420,21 @@ class TrafficBatch:
         """Map values at any (run, lane, row): off-road lanes read 0, rows off the world read empty."""
         lanes = _clamp(lanes, -1, N_LANES)
         rows = _clamp(rows, _FIRST_ROW - _ROW_MARGIN, _LAST_ROW + _ROW_MARGIN)
-        return self._padded.ravel()[self._flat(runs, lanes, rows)]
+        return self._map_values(runs, self._flat(runs, lanes, rows))
 
     def _footprint(self, front: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Lanes (B, C, 3) and front rows (B, C) of each car's stamp, which covers the rows
-        ``front + _STAMP_ROWS`` of those lanes; ``front`` is :meth:`_front_rows`.
+        """Lanes (C, 3, B), car-major, and front rows (B, C) of each car's stamp, which covers the
+        rows ``front + _STAMP_ROWS`` of those lanes; ``front`` is :meth:`_front_rows`.
 
         The game stamps the columns under x and x + 10 px, rows y..y+30 px. A car changing lanes
         is also stamped on its target lane from the moment the change is accepted (REC: in the
         game it shows there only once it is half-way across, so a car behind, or another car
         moving into the same lane, can run into it).
         """
-        lanes = np.empty((*self.x.shape, 3), dtype=np.int64)
-        lanes[..., 0] = np.floor(self.x / LANE_PX)
-        lanes[..., 1] = np.floor((self.x + 10.0) / LANE_PX)
-        lanes[..., 2] = self.lane
+        lanes = np.empty((N_CARS, 3, self.n_runs), dtype=np.int64)
+        lanes[:, 0] = np.floor(self.x.T / LANE_PX)
+        lanes[:, 1] = np.floor((self.x.T + 10.0) / LANE_PX)
+        lanes[:, 2] = self.lane.T
         return lanes, front
 
     def _stamp(self, ca: np.ndarray, footprint: tuple[np.ndarray, np.ndarray]) -> None:
@@ -430,27 +444,28 @@ class TrafficBatch:
         single scatter with repeated indices would not guarantee.
         """
         lanes, front = footprint
-        # car-major, so that each car's cells over all roads are one contiguous block: (C, 4 rows, B x 3 lanes)
-        corners = self._flat(self._rows[:, None, None], lanes, front[..., None]).transpose(1, 0, 2).reshape(N_CARS, 1, -1)
-        cells = (corners + _STAMP_ROWS[:, None]).reshape(N_CARS, -1)
-        values = np.tile(np.repeat(ca.T, lanes.shape[-1], axis=1), (1, len(_STAMP_ROWS)))
-        flat = self._padded.ravel()
-        flat.fill(self.config.empty)
+        # each car's cells over all roads are one contiguous block, roads innermost: (C, 3 lanes x 4 rows x B)
+        corners = lanes * _PADDED_ROWS + (front + self._run_cell).T[:, None, :]
+        cells = (corners[:, :, None, :] + _STAMP_ROWS[:, None]).reshape(N_CARS, -1)
+        occupant = self._occupant.ravel()
+        self._occupant[:, 1:-1] = _EMPTY_ID
         for car in range(N_CARS):
-            flat[cells[car]] = values[car]
-        self._padded[:, 0] = self._padded[:, -1] = 0.0
-        self._padded[:, 1:-1, :_ROW_MARGIN] = self._padded[:, 1:-1, -_ROW_MARGIN:] = self.config.empty
+            occupant[cells[car]] = car
+        if front.min() < _FIRST_ROW or front.max() > _LAST_ROW + 1 - len(_STAMP_ROWS):  # a stamp in a margin
+            self._occupant[:, 1:-1, :_ROW_MARGIN] = self._occupant[:, 1:-1, -_ROW_MARGIN:] = _EMPTY_ID
+        self._values[:, :N_CARS] = ca
 
     def _stamp_ego(self, value: np.ndarray, footprint: tuple[np.ndarray, np.ndarray]) -> None:
         lanes, front = footprint
-        cells = self._flat(self._rows[:, None, None], lanes[:, EGO, :, None], front[:, EGO, None, None] + _STAMP_ROWS)
-        self._padded.ravel()[cells.reshape(self.n_runs, -1)] = value[:, None]
+        cells = self._flat(self._rows, lanes[EGO], front[:, EGO]) + _STAMP_ROWS[:, None, None]
+        self._occupant.ravel()[cells] = EGO
+        self._values[:, EGO] = value
 
     @property
     def grid(self) -> np.ndarray:
-        """The stamped map of the 7 lanes x 70 rows, shape (B, 7, 70) (a view)."""
+        """The stamped map of the 7 lanes x 70 rows, shape (B, 7, 70) (a copy)."""
         first = _ROW_MARGIN - _FIRST_ROW
-        return self._padded[:, 1:-1, first : first + N_ROWS]
+        return self._values[self._rows[:, None, None], self._occupant[:, 1:-1, first : first + N_ROWS]]
 
     def _forward_safety(self, front: np.ndarray) -> np.ndarray:
         """Safety factor c of every car: slow down for a car up to 4 patches ahead, never outrun it.
@@ -477,7 +492,7 @@ class TrafficBatch:
         occupied cell k = 1..4 patches ahead of the front bumper (all arguments broadcast together)."""
         cells = self._flat(runs, lanes, front)
         ahead = (-1,) + (1,) * cells.ndim  # the patches ahead on a new first axis: the min is over planes
-        lead = self._padded.ravel()[cells - _AHEAD.reshape(ahead)]
+        lead = self._map_values(runs, cells - _AHEAD.reshape(ahead))
         cap = lead / np.where(gas != 0, gas, np.nan)  # a = 0 gives nan, which fmin drops: no cap from the car ahead
         np.fmin(cap, _STOP_CAP.reshape(ahead), out=cap)
         cap[lead >= self.config.empty] = 2.0  # no car in that cell
@@ -656,7 +671,7 @@ class TrafficBatch:
         """Which cells of the cut-out (B, patches, lanes) the ego's own footprint covers."""
         cfg = self.config
         lanes, front = self._footprint(self._front_rows())
-        columns = lanes[:, EGO] - self.lane[:, EGO, None] + cfg.lanes_side  # (B, 3)
+        columns = lanes[EGO].T - self.lane[:, EGO, None] + cfg.lanes_side  # (B, 3)
         patches = front[:, EGO, None] + _STAMP_ROWS - np.floor(self.y[:, EGO, None] / PATCH_PX).astype(np.int64) + cfg.patches_ahead
         mask = np.zeros((self.n_runs, cfg.window_rows, cfg.window_lanes), dtype=bool)
         runs = np.broadcast_to(self._rows[:, None, None], (self.n_runs, 4, 3))
