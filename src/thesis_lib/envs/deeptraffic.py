@@ -391,7 +391,8 @@ class TrafficBatch:
         """Net number of cars the ego overtook (game cars going from ahead of it to behind it)."""
         ahead = self.y < self.y[:, :1]
         ahead[:, EGO] = False
-        self.passed += (self._ahead & ~ahead).sum(axis=1) - (~self._ahead & ahead).sum(axis=1)
+        # (ahead before, not now) - (not before, ahead now) = (ahead before) - (ahead now), car by car
+        self.passed += np.count_nonzero(self._ahead, axis=1) - np.count_nonzero(ahead, axis=1)
         self._ahead = ahead
 
     # The map covers the whole stretch a car can be on before it wraps, rows -8..79 (the screen
@@ -445,7 +446,8 @@ class TrafficBatch:
         """
         lanes, front = footprint
         # each car's cells over all roads are one contiguous block, roads innermost: (C, 3 lanes x 4 rows x B)
-        corners = lanes * _PADDED_ROWS + (front + self._run_cell).T[:, None, :]
+        corners = lanes * _PADDED_ROWS
+        corners += (front + self._run_cell).T[:, None, :]
         cells = (corners[:, :, None, :] + _STAMP_ROWS[:, None]).reshape(N_CARS, -1)
         occupant = self._occupant.ravel()
         self._occupant[:, 1:-1] = _EMPTY_ID
