@@ -392,7 +392,7 @@ class TrafficBatch:
         ahead = self.y < self.y[:, :1]
         ahead[:, EGO] = False
         # (ahead before, not now) - (not before, ahead now) = (ahead before) - (ahead now), car by car
-        self.passed += np.count_nonzero(self._ahead, axis=1) - np.count_nonzero(ahead, axis=1)
+        self.passed += (self._ahead.view(np.int8) - ahead.view(np.int8)).sum(axis=1)
         self._ahead = ahead
 
     # The map covers the whole stretch a car can be on before it wraps, rows -8..79 (the screen
