@@ -248,7 +248,7 @@ class TrafficBatch:
         self._occupant[:, 0] = self._occupant[:, -1] = _OFF_ROAD_ID
         self._values = np.zeros((b, N_CARS + 2))  # the map value of each occupant id
         self._values[:, _EMPTY_ID] = self.config.empty
-        self._run_cell = (self._rows * (_PADDED_LANES * _PADDED_ROWS) + _PADDED_ROWS + _ROW_MARGIN - _FIRST_ROW)[:, None]
+        self._run_cell = self._flat(self._rows, 0, 0)[:, None]  # lane 0, row 0 of each road
         self._slots = np.arange(N_CARS, dtype=np.uint64)[None, :]
         self._action = np.zeros(b, dtype=np.int64)
         self.reset()
