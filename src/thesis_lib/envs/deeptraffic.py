@@ -57,6 +57,7 @@ _AHEAD = np.arange(1, 5)  # the forward safety check looks 1..4 patches ahead
 _STOP_CAP = 0.5 * (_AHEAD - 1)  # c <= 0, 0.5, 1, 1.5 for a car 1, 2, 3, 4 patches ahead
 _STAMP_ROWS = np.arange(4)  # a car covers its front bumper's row and the three behind it
 _EMPTY_ID, _OFF_ROAD_ID = N_CARS, N_CARS + 1  # occupant ids of an empty cell and of an off-road one
+_N_IDS = N_CARS + 2  # occupant ids: the cars, empty, off-road
 
 ENGINES = ("2.0", "1.x")
 OBSERVATIONS = ("grid", "relative", "compact")
@@ -246,7 +247,7 @@ class TrafficBatch:
         self._rows = np.arange(b)
         self._occupant = np.full((b, _PADDED_LANES, _PADDED_ROWS), _EMPTY_ID, dtype=np.int8)
         self._occupant[:, 0] = self._occupant[:, -1] = _OFF_ROAD_ID
-        self._values = np.zeros((b, N_CARS + 2))  # the map value of each occupant id
+        self._values = np.zeros((b, _N_IDS))  # the map value of each occupant id
         self._values[:, _EMPTY_ID] = self.config.empty
         self._run_cell = self._flat(self._rows, 0, 0)[:, None]  # lane 0, row 0 of each road
         self._slots = np.arange(N_CARS, dtype=np.uint64)[None, :]
@@ -411,7 +412,7 @@ class TrafficBatch:
 
     def _map_values(self, runs: np.ndarray, cells: np.ndarray) -> np.ndarray:
         """The map values at flat indices ``cells`` of roads ``runs`` (broadcast together)."""
-        return self._values.ravel()[runs * (N_CARS + 2) + self._occupant.ravel()[cells]]
+        return self._values.ravel()[runs * _N_IDS + self._occupant.ravel()[cells]]
 
     def _front_rows(self) -> np.ndarray:
         """Row of each car's front bumper, held inside the world so that offsets up to the margin are safe."""
@@ -445,7 +446,8 @@ class TrafficBatch:
         single scatter with repeated indices would not guarantee.
         """
         lanes, front = footprint
-        # each car's cells over all roads are one contiguous block, roads innermost: (C, 3 lanes x 4 rows x B)
+        # _flat(run, lane, front), which is linear in the lane and the row; each car's cells over all roads
+        # are one contiguous block, roads innermost: (C, 3 lanes x 4 rows x B)
         corners = lanes * _PADDED_ROWS
         corners += (front + self._run_cell).T[:, None, :]
         cells = (corners[:, :, None, :] + _STAMP_ROWS[:, None]).reshape(N_CARS, -1)
