@@ -8,7 +8,7 @@ STAMP       := $(VENV)/.installed
 THESIS_PROFILE ?= book
 export THESIS_PROFILE
 
-.PHONY: book test lock venv clean
+.PHONY: book test lint lock venv clean
 
 venv: $(STAMP)
 
@@ -24,7 +24,12 @@ book: $(STAMP)
 	$(BIN)/jupyter-book build . --config book/_config.yml --toc book/_toc.yml
 	@echo "The book (profile $(THESIS_PROFILE)) is at $(CURDIR)/_build/html/index.html"
 
-test: $(STAMP)
+# ruff (configured in pyproject.toml: pyflakes, import order, line length 110, ruff's formatter) first.
+lint: $(STAMP)
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff format --check --quiet src tests benchmarks
+
+test: lint
 	THESIS_PROFILE=smoke $(BIN)/python -m pytest
 
 # Regenerate the exact pins from the ranges in pyproject.toml (pip-tools; see the design for why not uv).

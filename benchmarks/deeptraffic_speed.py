@@ -28,7 +28,8 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
-from thesis_lib.envs import deeptraffic as dt  # noqa: E402
+from thesis_lib.highway import deeptraffic as dt  # noqa: E402
+from thesis_lib.highway import env as traffic_env
 
 
 def batched_evaluation(runs: int, frames: int, other_agents: int = 0) -> dict[str, float]:
@@ -54,7 +55,7 @@ def single_env(decisions: int) -> dict[str, float]:
 
 
 def vector_env(n_envs: int, transitions: int) -> dict[str, float]:
-    envs = dt.DeepTrafficVectorEnv(n_envs, observation="grid", reward="deeptraffic")
+    envs = traffic_env.DeepTrafficVectorEnv(n_envs, observation="grid", reward="deeptraffic")
     envs.reset(seed=0)
     rng = np.random.default_rng(0)
     steps = max(1, transitions // n_envs)
@@ -115,13 +116,19 @@ def main() -> None:
         print(json.dumps(result, indent=2))
         return
     b, s, h, r = result["batched"], result["single"], result["highway_fast"], result["ratios"]
-    print(f"batched evaluation: {args.runs} runs x {args.frames} frames in {b['seconds']:.2f} s "
-          f"({b['frames_per_s']:,.0f} frames/s; target <= 5 s for 500 x 2000)")
-    print(f"  with {dt.MAX_OTHER_AGENTS} clones:    {result['batched_clones']['seconds']:.2f} s "
-          f"({r['clones_over_none_seconds']:.2f}x the time without)")
+    print(
+        f"batched evaluation: {args.runs} runs x {args.frames} frames in {b['seconds']:.2f} s "
+        f"({b['frames_per_s']:,.0f} frames/s; target <= 5 s for 500 x 2000)"
+    )
+    print(
+        f"  with {dt.MAX_OTHER_AGENTS} clones:    {result['batched_clones']['seconds']:.2f} s "
+        f"({r['clones_over_none_seconds']:.2f}x the time without)"
+    )
     print(f"single env:         {s['decisions_per_s']:,.0f} decisions/s ({s['frames_per_s']:,.0f} frames/s)")
-    print(f"vector env:         {result['vector_10']['transitions_per_s']:,.0f} transitions/s with 10 roads, "
-          f"{result['vector_50']['transitions_per_s']:,.0f} with 50 ({r['vector_50_over_10_transitions']:.1f}x)")
+    print(
+        f"vector env:         {result['vector_10']['transitions_per_s']:,.0f} transitions/s with 10 roads, "
+        f"{result['vector_50']['transitions_per_s']:,.0f} with 50 ({r['vector_50_over_10_transitions']:.1f}x)"
+    )
     print(f"highway-fast-v0:    {h['decisions_per_s']:,.0f} decisions/s")
     print(f"ratio batched / single (frames):       {r['batched_over_single_frames']:.1f}x")
     print(f"ratio single / highway-fast (decisions): {r['single_over_highway_decisions']:.1f}x")

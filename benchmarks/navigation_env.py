@@ -22,7 +22,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from thesis_lib.envs.navigation import MaplessNavEnv, NavConfig, suite  # noqa: E402
+from thesis_lib.navigation.env import MaplessNavEnv, NavConfig, suite  # noqa: E402
 
 
 def measure(config: NavConfig, steps: int, seed: int) -> dict[str, float]:

@@ -8,7 +8,6 @@ from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
-
 from conftest import ROOT
 
 
@@ -16,10 +15,32 @@ class Loads(HTMLParser):
     """Collects every URL a page loads by itself: scripts, images, frames, media, and every
     ``<link>`` but the navigation ones (next, prev, index, search, ...), which only point."""
 
-    LOADING = {"script": "src", "img": "src", "iframe": "src", "source": "src", "video": "src",
-               "audio": "src", "embed": "src", "object": "data"}
-    NAVIGATION = {"next", "prev", "index", "search", "canonical", "alternate", "author", "license",
-                  "help", "top", "up", "first", "last", "copyright"}
+    LOADING = {
+        "script": "src",
+        "img": "src",
+        "iframe": "src",
+        "source": "src",
+        "video": "src",
+        "audio": "src",
+        "embed": "src",
+        "object": "data",
+    }
+    NAVIGATION = {
+        "next",
+        "prev",
+        "index",
+        "search",
+        "canonical",
+        "alternate",
+        "author",
+        "license",
+        "help",
+        "top",
+        "up",
+        "first",
+        "last",
+        "copyright",
+    }
 
     def __init__(self):
         super().__init__()
@@ -42,9 +63,23 @@ def built(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("book")
     jupyter_book = Path(sys.executable).parent / "jupyter-book"
     done = subprocess.run(
-        [str(jupyter_book), "build", ".", "--config", "book/_config.yml", "--toc", "book/_toc.yml",
-         "--path-output", str(out), "-W", "-n", "--keep-going"],
-        cwd=ROOT, capture_output=True, text=True,
+        [
+            str(jupyter_book),
+            "build",
+            ".",
+            "--config",
+            "book/_config.yml",
+            "--toc",
+            "book/_toc.yml",
+            "--path-output",
+            str(out),
+            "-W",
+            "-n",
+            "--keep-going",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
     )
     assert done.returncode == 0, done.stdout[-5000:] + done.stderr[-5000:]
     return out / "_build" / "html"
@@ -72,7 +107,9 @@ def test_no_page_loads_anything_from_another_host(built):
             offenders[str(page.relative_to(built))] = remote
     assert not offenders, offenders
     for sheet in built.rglob("*.css"):
-        assert not re.search(r"(url\(|@import)\s*[\"']?(https?:)?//", sheet.read_text(errors="replace")), sheet
+        assert not re.search(r"(url\(|@import)\s*[\"']?(https?:)?//", sheet.read_text(errors="replace")), (
+            sheet
+        )
 
 
 @pytest.mark.slow
@@ -87,7 +124,9 @@ def test_mathjax_is_served_locally_with_its_fonts(built):
 
 def test_the_load_detector_sees_remote_loads_and_ignores_links():
     parser = Loads()
-    parser.feed('<script src="https://cdn.example/mj.js"></script><a href="https://example.org">x</a>'
-                '<link rel="stylesheet" href="//fonts.example/css"><link rel="next" href="https://n">'
-                '<img src="_images/a.png">')
+    parser.feed(
+        '<script src="https://cdn.example/mj.js"></script><a href="https://example.org">x</a>'
+        '<link rel="stylesheet" href="//fonts.example/css"><link rel="next" href="https://n">'
+        '<img src="_images/a.png">'
+    )
     assert [u for u in parser.urls if REMOTE.match(u)] == ["https://cdn.example/mj.js", "//fonts.example/css"]

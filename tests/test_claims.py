@@ -2,7 +2,7 @@ import json
 
 import pytest
 
-from thesis_lib.claims import Ledger, Verdict, fraction_verdict, judge
+from thesis_lib.core.claims import Ledger, Verdict, fraction_verdict, judge
 
 
 def record(measured, predicate):

@@ -2,23 +2,23 @@ import json
 import subprocess
 import sys
 
-from thesis_lib import registry
+from thesis_lib import book
 from thesis_lib.cli import main
+from thesis_lib.core import registry
 
 
 def test_list_shows_every_figure_with_its_notebook(capsys):
     assert main(["list"]) == 0
     out = capsys.readouterr().out
-    registry.load()
-    for id, spec in registry.FIGURES.items():
-        assert id in out and spec.notebook in out
+    for id in book.figure_ids():
+        assert id in out and book.declared(id).notebook in out
 
 
 def test_figure_ids_name_their_part_and_notebooks_exist():
-    registry.load()
     from conftest import ROOT
 
-    for id, spec in registry.FIGURES.items():
+    for id in book.figure_ids():
+        spec = book.declared(id)
         assert id.split("/")[0] in {"background", "pvf", "navigation", "highway"}, id
         assert (ROOT / spec.notebook).is_file(), spec.notebook
 
@@ -34,7 +34,7 @@ def test_reproduce_writes_png_and_json(tmp_path, capsys):
 
 def test_unknown_id_and_profile_are_clear_errors(capsys):
     assert main(["reproduce", "background/nope"]) == 2
-    assert "registered ids" in capsys.readouterr().err
+    assert "figure ids" in capsys.readouterr().err
     assert main(["reproduce", "background/vi-vs-pi", "--profile", "fast"]) == 2
     assert "valid profiles: smoke, book, thesis" in capsys.readouterr().err
 
@@ -54,8 +54,9 @@ def test_claims_json(capsys):
 def test_module_entry_point_runs():
     done = subprocess.run([sys.executable, "-m", "thesis_lib", "list"], capture_output=True, text=True)
     assert done.returncode == 0 and "background/vi-vs-pi" in done.stdout
-    done = subprocess.run([sys.executable, "-m", "thesis_lib", "claims", "--part", "nope"],
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "thesis_lib", "claims", "--part", "nope"], capture_output=True, text=True
+    )
     assert done.returncode == 2 and "parts with claims" in done.stderr
 
 
@@ -67,9 +68,13 @@ def test_reproduce_keeps_dots_of_figure_ids(tmp_path, monkeypatch):
         ax.plot(data)
         return fig
 
-    registry.load()
+    book.figure("pvf/fig-6.21")  # imports the Part, whose registrations the patch then replaces
     for id in ("pvf/fig-6.21", "pvf/fig-6.22"):
-        monkeypatch.setitem(registry.FIGURES, id, registry.FigureSpec(id, "t", "n", lambda p: [1, 2], tiny_plot))
-        registry.reproduce(id, profile="smoke", out_dir=tmp_path)
+        monkeypatch.setitem(registry.FIGURES, id, registry.FigureSpec(id, lambda p: [1, 2], tiny_plot))
+        book.reproduce(id, profile="smoke", out_dir=tmp_path)
     assert {p.name for p in tmp_path.iterdir()} == {
-        "pvf_fig-6.21.png", "pvf_fig-6.21.json", "pvf_fig-6.22.png", "pvf_fig-6.22.json"}
+        "pvf_fig-6.21.png",
+        "pvf_fig-6.21.json",
+        "pvf_fig-6.22.png",
+        "pvf_fig-6.22.json",
+    }

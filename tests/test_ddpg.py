@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 import torch
 
-from thesis_lib.algorithms import ddpg
-from thesis_lib.algorithms.ddpg_sb3 import train_sb3
-from thesis_lib.algorithms.replay import ReplayBuffer
+from thesis_lib.navigation import ddpg
+from thesis_lib.navigation.sb3 import train_sb3
+from thesis_lib.rl.replay import ReplayBuffer
 
 N_LASER = 2
 SMALL = ddpg.NetConfig(width=32, branch_width=8, laser_blocks=2, n_laser=N_LASER)
@@ -81,8 +81,12 @@ class ShortEnv(gym.Env):
 
 
 def small_config(**changes) -> ddpg.DDPGConfig:
-    return ddpg.DDPGConfig(**{**dict(net=SMALL, total_steps=300, warmup=50, batch_size=16, eval_every=100,
-                                     eval_episodes=3), **changes})
+    return ddpg.DDPGConfig(
+        **{
+            **dict(net=SMALL, total_steps=300, warmup=50, batch_size=16, eval_every=100, eval_episodes=3),
+            **changes,
+        }
+    )
 
 
 # --- networks ---------------------------------------------------------------------------------------
@@ -130,17 +134,19 @@ def test_heads_initialisation():
 
 
 def test_invalid_configs_name_the_field():
-    with pytest.raises(ValueError, match=r"NetConfig.norm must be one of"):
+    with pytest.raises(ValueError, match=r"norm='groupnorm' is not allowed; choose one of 'bn'"):
         ddpg.NetConfig(norm="groupnorm")
-    with pytest.raises(ValueError, match=r"NoiseConfig.mode must be one of \('template', 'ou', 'gaussian'\)"):
+    with pytest.raises(
+        ValueError, match=r"mode='uniform' is not allowed; choose one of 'template', 'ou', 'gaussian'"
+    ):
         ddpg.NoiseConfig(mode="uniform")
-    with pytest.raises(ValueError, match=r"NoiseConfig.mu"):
+    with pytest.raises(ValueError, match=r"mu=\(0.5,\) must be a pair"):
         ddpg.NoiseConfig(mu=(0.5,))
-    with pytest.raises(ValueError, match=r"DDPGConfig.gamma must be a number in \[0, 1\]"):
+    with pytest.raises(ValueError, match=r"gamma=1.5 must be a number in \[0.0, 1.0\]"):
         ddpg.DDPGConfig(gamma=1.5)
-    with pytest.raises(ValueError, match=r"DDPGConfig.warmup"):
+    with pytest.raises(ValueError, match=r"warmup=100 must be at most buffer_size=10"):
         ddpg.DDPGConfig(buffer_size=10, warmup=100)
-    assert set(ddpg.provenance().values()) <= {"THESIS", "EXT", "REC"}
+    assert ddpg.NoiseConfig(mu=[1, 0]).mu == (1.0, 0.0)  # stored as a tuple of floats
 
 
 # --- exploration ------------------------------------------------------------------------------------
@@ -158,8 +164,12 @@ def test_template_noise_at_epsilon_one_ignores_the_actor_c4():
     # in general the executed action is (1 - eps) mu + eps (mu_OU + sigma xi)
     explore = ddpg.Exploration(noise, np.random.default_rng(5))
     mixed = np.array([explore(mu, 0.3) for mu in actor_outputs])
-    np.testing.assert_allclose(mixed, 0.7 * actor_outputs + 0.3 * (np.array(noise.mu) + noise.sigma * xi), atol=1e-12)
-    assert np.array_equal(ddpg.Exploration(noise, np.random.default_rng(0))(actor_outputs[3], 0.0), actor_outputs[3])
+    np.testing.assert_allclose(
+        mixed, 0.7 * actor_outputs + 0.3 * (np.array(noise.mu) + noise.sigma * xi), atol=1e-12
+    )
+    assert np.array_equal(
+        ddpg.Exploration(noise, np.random.default_rng(0))(actor_outputs[3], 0.0), actor_outputs[3]
+    )
 
 
 def test_true_ou_state_is_reset_each_episode():
@@ -183,15 +193,19 @@ def test_true_ou_state_is_reset_each_episode():
     np.testing.assert_allclose(first, ou_path(xi[:5]), atol=1e-12)
     np.testing.assert_allclose(second, ou_path(xi[5:]), atol=1e-12)  # restarted from mu, not from first[-1]
     # a = mu(s) + eps x: the OU mean adds a bias, it does not pull towards mu_OU
-    assert np.allclose(ddpg.Exploration(ddpg.NoiseConfig(mode="ou", sigma=0.0), np.random.default_rng(0))(
-        np.array([0.9, 0.1]), 0.5), [0.9 + 0.25, 0.1])
+    assert np.allclose(
+        ddpg.Exploration(ddpg.NoiseConfig(mode="ou", sigma=0.0), np.random.default_rng(0))(
+            np.array([0.9, 0.1]), 0.5
+        ),
+        [0.9 + 0.25, 0.1],
+    )
 
 
 def test_epsilon_schedules_c5():
     noise = ddpg.NoiseConfig()
     assert ddpg.epsilon_at(noise, episode=0, step=123) == 1.0
-    assert ddpg.epsilon_at(noise, episode=100, step=0) == pytest.approx(0.995 ** 100)
-    assert ddpg.epsilon_at(noise, episode=2000, step=0) == pytest.approx(0.995 ** 2000) and 0.995 ** 2000 < 1e-4
+    assert ddpg.epsilon_at(noise, episode=100, step=0) == pytest.approx(0.995**100)
+    assert ddpg.epsilon_at(noise, episode=2000, step=0) == pytest.approx(0.995**2000) and 0.995**2000 < 1e-4
     floor = ddpg.NoiseConfig(eps_min=0.1)
     assert ddpg.epsilon_at(floor, episode=2000, step=0) == 0.1
     linear = ddpg.NoiseConfig(eps_schedule="linear_step", eps_explore_steps=1000)
@@ -247,11 +261,14 @@ def test_bn_modes_and_frozen_actor_statistics_a14():
     frozen = ddpg.DDPGAgent(ddpg.DDPGConfig(net=SMALL, actor_bn_frozen_stats=True))
     for a in (agent, frozen):
         a.update(*random_batch())
-        assert not any(m.training for net in (a.actor, a.critic, a.target_actor, a.target_critic)
-                       for m in net.modules())  # everything is back in eval mode
+        assert not any(
+            m.training for net in (a.actor, a.critic, a.target_actor, a.target_critic) for m in net.modules()
+        )  # everything is back in eval mode
         assert not torch.all(a.critic.merge[1].running_mean == 0)
     assert not torch.all(agent.actor.merge[1].running_mean == 0)
-    assert torch.all(frozen.actor.merge[1].running_mean == 0) and torch.all(frozen.actor.merge[1].running_var == 1)
+    assert torch.all(frozen.actor.merge[1].running_mean == 0) and torch.all(
+        frozen.actor.merge[1].running_var == 1
+    )
 
 
 def test_terminal_mask_a11():
@@ -320,8 +337,16 @@ def test_ddpg_learns_a_closed_form_optimum():
     # seeds 0-7 this budget gave per-action RMSEs of at most 0.04 for v and 0.08 for omega)
     config = ddpg.DDPGConfig(
         net=ddpg.NetConfig(width=64, branch_width=16, laser_blocks=1, n_laser=N_LASER),
-        noise=ddpg.NoiseConfig(mode="gaussian", eps_decay=0.996, eps_min=0.3), actor_lr=1e-3, critic_lr=1e-3,
-        tau=0.01, warmup=200, total_steps=2000, batch_size=64, eval_every=2000, eval_episodes=20)
+        noise=ddpg.NoiseConfig(mode="gaussian", eps_decay=0.996, eps_min=0.3),
+        actor_lr=1e-3,
+        critic_lr=1e-3,
+        tau=0.01,
+        warmup=200,
+        total_steps=2000,
+        batch_size=64,
+        eval_every=2000,
+        eval_episodes=20,
+    )
     result = ddpg.train(TargetEnv(), config, seed=0, eval_env=TargetEnv())
     rng = np.random.default_rng(123)
     states = np.concatenate([rng.uniform(0, 1, (2000, N_LASER + 1)), rng.uniform(-1, 1, (2000, 1))], axis=1)
@@ -357,8 +382,9 @@ def test_replay_buffer_stores_continuous_actions():
 
 @pytest.mark.parametrize("algo", ["ddpg", "td3"])
 def test_sb3_reference_smoke(algo):
-    result = train_sb3(TargetEnv(), algo=algo, total_steps=150, width=16, seed=0, learning_starts=50,
-                       batch_size=16)
+    result = train_sb3(
+        TargetEnv(), algo=algo, total_steps=150, width=16, seed=0, learning_starts=50, batch_size=16
+    )
     assert len(result.episodes["return"]) == 150 and set(result.episodes["outcome"]) == {"terminated"}
     assert result.episodes["global_step"][-1] == 150
     obs = np.random.default_rng(1).uniform(-1, 1, (6, N_LASER + 2)).astype(np.float32)

@@ -13,8 +13,9 @@ from gymnasium.utils.env_checker import check_env
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from thesis_lib.envs import deeptraffic as dt
-from thesis_lib.envs.deeptraffic_render import render_relative_grid, render_road
+from thesis_lib.highway import deeptraffic as dt
+from thesis_lib.highway import env as traffic_env
+from thesis_lib.highway.render import render_relative_grid, render_road
 
 GAME_SETTINGS = dict(lanes_side=1, patches_ahead=10, patches_behind=0)  # those of the EXT numbers
 
@@ -98,7 +99,9 @@ def test_gymnasium_env_is_a_batch_of_one() -> None:
 @pytest.mark.parametrize("observation", dt.OBSERVATIONS)
 @pytest.mark.parametrize("engine", dt.ENGINES)
 def test_env_passes_the_gymnasium_checker(observation: str, engine: str) -> None:
-    env = gym.make("thesis_lib/DeepTraffic-v0", observation=observation, engine=engine, render_mode="rgb_array")
+    env = gym.make(
+        "thesis_lib/DeepTraffic-v0", observation=observation, engine=engine, render_mode="rgb_array"
+    )
     check_env(env.unwrapped)
     obs, _ = env.reset(seed=0)
     assert obs.shape == (env.unwrapped.config.obs_dim,)
@@ -152,14 +155,18 @@ def test_first_claims_keeps_the_first_of_two_changes_into_the_same_gap(seed: int
     y = rng.uniform(0.0, 200.0, n)
     expected = np.ones(n, dtype=bool)
     for j in range(n):
-        expected[j] = not any(expected[i] and runs[i] == runs[j] and lanes[i] == lanes[j]
-                              and abs(y[i] - y[j]) < 7 * dt.PATCH_PX for i in range(j))
+        expected[j] = not any(
+            expected[i] and runs[i] == runs[j] and lanes[i] == lanes[j] and abs(y[i] - y[j]) < 7 * dt.PATCH_PX
+            for i in range(j)
+        )
     np.testing.assert_array_equal(dt._first_claims(runs, lanes, y), expected)
 
 
 @settings(max_examples=15, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), decisions=st.integers(0, 6), engine=st.sampled_from(dt.ENGINES))
-def test_map_is_the_footprints_stamped_in_car_order_then_the_ego(seed: int, decisions: int, engine: str) -> None:
+def test_map_is_the_footprints_stamped_in_car_order_then_the_ego(
+    seed: int, decisions: int, engine: str
+) -> None:
     """The map against the rule stamped cell by cell: every car, in index order, writes its c a over
     rows front..front+3 of the lanes under x, under x + 10 px and of its target lane (a later car
     wins a shared cell); then the ego writes its new c a (ten times it in engine 1.x)."""
@@ -167,7 +174,9 @@ def test_map_is_the_footprints_stamped_in_car_order_then_the_ego(seed: int, deci
     rng = np.random.default_rng(seed)
     for _ in range(decisions):
         batch.decide(rng.integers(0, len(dt.ACTIONS), size=3))
-    ca = rng.uniform(0.0, 4.0, batch.safety.shape)  # values the dynamics would not give, to see whose cell is whose
+    ca = rng.uniform(
+        0.0, 4.0, batch.safety.shape
+    )  # values the dynamics would not give, to see whose cell is whose
     footprint = batch._footprint(batch._front_rows())
     batch._stamp(ca, footprint)
     ego_value = rng.uniform(0.0, 4.0, 3)
@@ -178,7 +187,11 @@ def test_map_is_the_footprints_stamped_in_car_order_then_the_ego(seed: int, deci
 
         def stamp(car: int, value: float) -> None:
             x, front = batch.x[run, car], int(np.floor(batch.y[run, car] / dt.PATCH_PX))
-            for lane in {int(np.floor(x / dt.LANE_PX)), int(np.floor((x + 10.0) / dt.LANE_PX)), int(batch.lane[run, car])}:
+            for lane in {
+                int(np.floor(x / dt.LANE_PX)),
+                int(np.floor((x + 10.0) / dt.LANE_PX)),
+                int(batch.lane[run, car]),
+            }:
                 for row in range(front, front + 4):
                     if 0 <= lane < dt.N_LANES and 0 <= row < dt.N_ROWS:
                         expected[lane, row] = value
@@ -256,7 +269,8 @@ def test_the_ego_sees_itself_at_its_own_speed(engine: str) -> None:
 
 
 def test_game_numbers_are_reproduced_statistically() -> None:
-    """C14 at CI size (50 runs): do-nothing about 51.6 mph, always-decelerate about 44.5, accelerate = noop."""
+    """C14 at CI size (50 runs): do-nothing about 51.6 mph, always-decelerate about 44.5, accelerate
+    = noop."""
     config = dt.DeepTrafficConfig(**GAME_SETTINGS)
     noop = dt.evaluate(dt.fixed_policy("noop"), config, runs=50)
     accelerate = dt.evaluate(dt.fixed_policy("accelerate"), config, runs=50)
@@ -311,15 +325,29 @@ def test_bad_actions_and_policies_are_errors() -> None:
 
 def test_cli_prints_one_json_object() -> None:
     out = subprocess.run(
-        [sys.executable, "-m", "thesis_lib.envs.deeptraffic", "evaluate", "--policy", "decelerate",
-         "--runs", "4", "--frames", "200", "--json"],
-        capture_output=True, text=True, check=True,
+        [
+            sys.executable,
+            "-m",
+            "thesis_lib.highway.deeptraffic",
+            "evaluate",
+            "--policy",
+            "decelerate",
+            "--runs",
+            "4",
+            "--frames",
+            "200",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
     ).stdout
     summary = json.loads(out)
     assert set(summary) == {"mean", "sd", "median", "runs"} and summary["runs"] == 4
     bad = subprocess.run(
-        [sys.executable, "-m", "thesis_lib.envs.deeptraffic", "evaluate", "--lanes-side", "9"],
-        capture_output=True, text=True,
+        [sys.executable, "-m", "thesis_lib.highway.deeptraffic", "evaluate", "--lanes-side", "9"],
+        capture_output=True,
+        text=True,
     )
     assert bad.returncode == 2 and "lanes_side" in bad.stderr
 
@@ -350,7 +378,9 @@ def clone_policy(name: str, config: dt.DeepTrafficConfig) -> dt.Policy:
     driver=st.sampled_from(["gap-seeking", "left", "right", "accelerate", "decelerate"]),
     actions=st.lists(st.integers(0, 4), min_size=3, max_size=8),
 )
-def test_clones_keep_the_invariants_and_the_determinism(seed: int, n: int, driver: str, actions: list[int]) -> None:
+def test_clones_keep_the_invariants_and_the_determinism(
+    seed: int, n: int, driver: str, actions: list[int]
+) -> None:
     """With n clones driven by a policy of their observation: no overlap, speeds, gas and lanes in
     range on every frame; the same seed gives the same trajectory, alone or inside a batch."""
     config = dt.DeepTrafficConfig(other_agents=n, observation="compact")
@@ -406,7 +436,9 @@ def test_the_score_with_clones_is_the_mean_speed_of_the_ego_and_its_clones() -> 
     speeds = [dt.MPH_PER_PX_FRAME * batch.safety * batch.gas]  # frame 0, simulated by the reset
     obs = batch.observe()
     while not batch.run_over:
-        obs, _ = batch.decide(policy(obs), on_frame=lambda b: speeds.append(dt.MPH_PER_PX_FRAME * b.safety * b.gas))
+        obs, _ = batch.decide(
+            policy(obs), on_frame=lambda b: speeds.append(dt.MPH_PER_PX_FRAME * b.safety * b.gas)
+        )
     speeds = np.stack(speeds)  # (frames, B, 20)
     np.testing.assert_allclose(batch.run_mph(), speeds[:, :, :5].mean(axis=(0, 2)), atol=0.01)
     np.testing.assert_allclose(batch.run_mph(ego_only=True), speeds[:, :, 0].mean(axis=0), atol=0.01)
@@ -414,7 +446,9 @@ def test_the_score_with_clones_is_the_mean_speed_of_the_ego_and_its_clones() -> 
     result = dt.evaluate(policy, config, runs=6, seed=11)
     np.testing.assert_array_equal(result.runs_mph, batch.run_mph())
     np.testing.assert_array_equal(result.ego_runs_mph, batch.run_mph(ego_only=True))
-    solo = dt.evaluate(policy, dt.DeepTrafficConfig(observation="compact", frames_per_run=300), runs=6, seed=11)
+    solo = dt.evaluate(
+        policy, dt.DeepTrafficConfig(observation="compact", frames_per_run=300), runs=6, seed=11
+    )
     np.testing.assert_array_equal(solo.runs_mph, solo.ego_runs_mph)
 
 
@@ -437,10 +471,13 @@ def test_clones_need_a_policy_engine_2_and_at_most_ten() -> None:
         dt.DeepTrafficConfig(other_agents=2, engine="1.x")
     with pytest.raises(ValueError, match="other_agents"):
         dt.DeepTrafficConfig(other_agents=11)
+
     def one_too_many(obs: np.ndarray) -> np.ndarray:
         return np.zeros(len(obs) + 1, dtype=int)
 
-    batch = dt.TrafficBatch(dt.DeepTrafficConfig(other_agents=1), dt.run_keys(0, 2), clone_policy=one_too_many)
+    batch = dt.TrafficBatch(
+        dt.DeepTrafficConfig(other_agents=1), dt.run_keys(0, 2), clone_policy=one_too_many
+    )
     with pytest.raises(ValueError, match="clone policy must return 2 actions"):
         batch.decide(dt.NOOP)  # clone 1 decides on frame 3
     with pytest.raises(ValueError, match="one per road"):
@@ -449,18 +486,38 @@ def test_clones_need_a_policy_engine_2_and_at_most_ten() -> None:
 
 def test_env_with_clones_passes_the_gymnasium_checker_and_draws_them() -> None:
     config = dt.DeepTrafficConfig(observation="compact", other_agents=3)
-    env = gym.make("thesis_lib/DeepTraffic-v0", observation="compact", other_agents=3,
-                   clone_policy=dt.gap_seeking_policy(config), render_mode="rgb_array")
+    env = gym.make(
+        "thesis_lib/DeepTraffic-v0",
+        observation="compact",
+        other_agents=3,
+        clone_policy=dt.gap_seeking_policy(config),
+        render_mode="rgb_array",
+    )
     check_env(env.unwrapped)
     env.reset(seed=1)
     image = env.render()
     assert (image == np.array([200, 60, 200], np.uint8)).all(axis=-1).any()  # the clones' colour
-    vector = dt.DeepTrafficVectorEnv(2, clone_policy=dt.fixed_policy("right"), other_agents=2)
+    vector = traffic_env.DeepTrafficVectorEnv(2, clone_policy=dt.fixed_policy("right"), other_agents=2)
     vector.reset(seed=0)
     vector.step(np.array([0, 3]))
     out = subprocess.run(
-        [sys.executable, "-m", "thesis_lib.envs.deeptraffic", "evaluate", "--policy", "left", "--other-agents", "2",
-         "--runs", "3", "--frames", "200", "--json"],
-        capture_output=True, text=True, check=True,
+        [
+            sys.executable,
+            "-m",
+            "thesis_lib.highway.deeptraffic",
+            "evaluate",
+            "--policy",
+            "left",
+            "--other-agents",
+            "2",
+            "--runs",
+            "3",
+            "--frames",
+            "200",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
     ).stdout
     assert json.loads(out)["runs"] == 3

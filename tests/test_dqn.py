@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 import torch
 
-from thesis_lib.algorithms import dqn, tabular
-from thesis_lib.algorithms.replay import ReplayBuffer
+from thesis_lib.rl import dqn, tabular
+from thesis_lib.rl.replay import ReplayBuffer
 
 GAMMA = 0.9
 TIME_LIMIT = 4  # shorter than the corridor's longest optimal path: many episodes end truncated
@@ -93,7 +93,9 @@ def learned_q(result: dqn.DQNResult) -> np.ndarray:
 
 
 def test_the_corridor_q_star_is_the_hand_solution():
-    expected = np.array([[0, 0], [-1, GAMMA**3], [GAMMA**4, GAMMA**2], [GAMMA**3, GAMMA], [GAMMA**2, 1], [0, 0]])
+    expected = np.array(
+        [[0, 0], [-1, GAMMA**3], [GAMMA**4, GAMMA**2], [GAMMA**3, GAMMA], [GAMMA**2, 1], [0, 0]]
+    )
     assert np.allclose(q_star(), expected, atol=1e-10)
 
 
@@ -129,8 +131,10 @@ def test_td_targets_zero_the_bootstrap_only_on_termination():
 
 @pytest.mark.parametrize("target_network", [None, "soft"])
 def test_the_same_seed_gives_identical_weights(target_network):
-    config = dqn.DQNConfig(**{**SHORT, "total_steps": 500, "start_learn_threshold": 100, "burnin": 100},
-                           target_network=target_network)
+    config = dqn.DQNConfig(
+        **{**SHORT, "total_steps": 500, "start_learn_threshold": 100, "burnin": 100},
+        target_network=target_network,
+    )
     first, second = (dqn.train_dqn(corridor_env(), config, seed=3) for _ in range(2))
     other = dqn.train_dqn(corridor_env(), config, seed=4)
     for name, value in first.network.state_dict().items():
@@ -194,7 +198,10 @@ def test_layer_table_of_the_default_network_is_the_fig_5_3_reconstruction():
     network = dqn.QNetwork(125, 5, dqn.DT_DQN.hidden)
     rows = dqn.layer_table(network)
     assert [(r["name"], r["kind"], r["in_features"], r["out_features"], r["activation"]) for r in rows] == [
-        ("fc1", "fc", 125, 100, "relu"), ("fc2", "fc", 100, 100, "relu"), ("out", "fc", 100, 5, "linear")]
+        ("fc1", "fc", 125, 100, "relu"),
+        ("fc2", "fc", 100, 100, "relu"),
+        ("out", "fc", 100, 5, "linear"),
+    ]
     assert [r["n_params"] for r in rows] == [125 * 100 + 100, 100 * 100 + 100, 100 * 5 + 5]
     assert sum(r["n_params"] for r in rows) == sum(p.numel() for p in network.parameters()) == 23_205
     assert [r["out_features"] for r in dqn.layer_table(dqn.QNetwork(3, 2, ()))] == [2]
@@ -230,32 +237,67 @@ def test_greedy_policy_breaks_ties_toward_the_lowest_action_and_explores_with_ep
 def test_defaults_are_dt_dqn_and_the_preset_is_dqn_tgt():
     c = dqn.DT_DQN
     assert (c.hidden, c.gamma, c.total_steps, c.experience_size, c.start_learn_threshold, c.burnin) == (
-        (100, 100), 0.9, 200_000, 100_000, 1_000, 5_000)
-    assert (c.epsilon_min, c.epsilon_test, c.batch_size, c.optimizer, c.learning_rate, c.momentum,
-            c.weight_decay, c.loss, c.target_network, c.replay, c.replacement) == (
-        0.05, 0.0, 64, "sgd", 0.001, 0.0, 0.01, "mse", None, True, "random")
+        (100, 100),
+        0.9,
+        200_000,
+        100_000,
+        1_000,
+        5_000,
+    )
+    assert (
+        c.epsilon_min,
+        c.epsilon_test,
+        c.batch_size,
+        c.optimizer,
+        c.learning_rate,
+        c.momentum,
+        c.weight_decay,
+        c.loss,
+        c.target_network,
+        c.replay,
+        c.replacement,
+    ) == (0.05, 0.0, 64, "sgd", 0.001, 0.0, 0.01, "mse", None, True, "random")
     t = dqn.DQN_TGT
     assert (t.optimizer, t.learning_rate, t.weight_decay, t.loss, t.target_network, t.sync_every) == (
-        "adam", 1e-4, 0.0, "huber", "hard", 1000)
+        "adam",
+        1e-4,
+        0.0,
+        "huber",
+        "hard",
+        1000,
+    )
     soft = dqn.DQNConfig.dqn_tgt("soft", gamma=0.8)
     assert (soft.target_network, soft.tau, soft.gamma) == ("soft", 0.005, 0.8)
 
 
-@pytest.mark.parametrize("changes, field", [
-    (dict(optimizer="rmsprop"), "optimizer"), (dict(loss="l1"), "loss"),
-    (dict(target_network="both"), "target_network"), (dict(replacement="lifo"), "replacement"), (dict(init="xavier"), "init"), (dict(burnin=200_000), "burnin"),
-    (dict(start_learn_threshold=200_000), "start_learn_threshold"), (dict(gamma=1.5), "gamma"),
-    (dict(hidden=(100, 0)), "hidden"), (dict(batch_size=0), "batch_size"), (dict(tau=0.0), "tau"),
-    (dict(epsilon_min=-0.1), "epsilon_min"), (dict(learning_rate=0.0), "learning_rate"),
-    (dict(momentum=1.0), "momentum"), (dict(replay="yes"), "replay"), (dict(total_steps=1.5), "total_steps"),
-])
+@pytest.mark.parametrize(
+    "changes, field",
+    [
+        (dict(optimizer="rmsprop"), "optimizer"),
+        (dict(loss="l1"), "loss"),
+        (dict(target_network="both"), "target_network"),
+        (dict(replacement="lifo"), "replacement"),
+        (dict(init="xavier"), "init"),
+        (dict(burnin=200_000), "burnin"),
+        (dict(start_learn_threshold=200_000), "start_learn_threshold"),
+        (dict(gamma=1.5), "gamma"),
+        (dict(hidden=(100, 0)), "hidden"),
+        (dict(batch_size=0), "batch_size"),
+        (dict(tau=0.0), "tau"),
+        (dict(epsilon_min=-0.1), "epsilon_min"),
+        (dict(learning_rate=0.0), "learning_rate"),
+        (dict(momentum=1.0), "momentum"),
+        (dict(replay="yes"), "replay"),
+        (dict(total_steps=1.5), "total_steps"),
+    ],
+)
 def test_config_validation_names_the_field(changes, field):
-    with pytest.raises(ValueError, match=f"DQNConfig.{field} must be"):
+    with pytest.raises(ValueError, match=rf"^{field}\b.* (must be|is not allowed)"):
         dqn.DQNConfig(**changes)
 
 
 def test_config_validation_lists_the_allowed_values():
-    with pytest.raises(ValueError, match=r"one of \('sgd', 'adam'\)"):
+    with pytest.raises(ValueError, match=r"one of 'sgd', 'adam'"):
         dqn.DQNConfig(optimizer="rmsprop")
     with pytest.raises(ValueError, match="'hard' or 'soft'"):
         dqn.DQNConfig.dqn_tgt(None)
@@ -282,7 +324,9 @@ def test_random_replacement_keeps_the_capacity_and_overwrites_uniform_slots():
         expected[slot] = value
     stored = buffer.contents()
     assert np.array_equal(stored.rewards, expected) and np.array_equal(stored.obs[:, 0], expected)
-    assert np.array_equal(stored.next_obs[:, 1], expected + 1) and np.array_equal(stored.actions, expected % 3)
+    assert np.array_equal(stored.next_obs[:, 1], expected + 1) and np.array_equal(
+        stored.actions, expected % 3
+    )
     assert np.array_equal(stored.terminal, expected % 2 == 0)
 
 
@@ -303,10 +347,14 @@ def test_sampling_is_uniform_with_replacement():
     assert np.array_equal(batch.next_obs[:, 0], batch.obs[:, 0] + 1)  # rows stay whole transitions
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(capacity=0, obs_dim=2), "capacity"), (dict(capacity=3, obs_dim=0), "obs_dim"),
-    (dict(capacity=3, obs_dim=2, replacement="lifo"), "replacement"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(capacity=0, obs_dim=2), "capacity"),
+        (dict(capacity=3, obs_dim=0), "obs_dim"),
+        (dict(capacity=3, obs_dim=2, replacement="lifo"), "replacement"),
+    ],
+)
 def test_replay_buffer_rejects_bad_arguments(kwargs, message):
     with pytest.raises(ValueError, match=message):
         ReplayBuffer(**kwargs, rng=np.random.default_rng(0))

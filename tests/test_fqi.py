@@ -7,8 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from thesis_lib.algorithms import tabular
-from thesis_lib.algorithms.fqi import (
+from thesis_lib.highway.fqi import (
     KNNAverager,
     LeastSquaresLinear,
     QFunction,
@@ -17,7 +16,8 @@ from thesis_lib.algorithms.fqi import (
     fitted_value_iteration,
     tsitsiklis_van_roy_example,
 )
-from thesis_lib.algorithms.trees import FrozenTotallyRandomizedTrees, KDTreeRegressor, make_regressor
+from thesis_lib.highway.trees import FrozenTotallyRandomizedTrees, KDTreeRegressor, make_regressor
+from thesis_lib.rl import tabular
 
 
 class TableRegressor:
@@ -60,7 +60,11 @@ def q_table_history(batch, n_states, n_actions, gamma, n_iterations):
     """FQI with the exact tabular regressor; the callback records ``Q_n`` on every (s, a)."""
     every_state = np.arange(n_states, dtype=float)[:, None]
     return fitted_q_iteration(
-        batch, lambda n: TableRegressor(), n_actions=n_actions, gamma=gamma, n_iterations=n_iterations,
+        batch,
+        lambda n: TableRegressor(),
+        n_actions=n_actions,
+        gamma=gamma,
+        n_iterations=n_iterations,
         callback=lambda n, q: q.values(every_state),
     )
 
@@ -86,7 +90,9 @@ def test_fqi_with_an_exact_regressor_is_value_iteration_on_a_deterministic_mdp()
         # every (s, a) is in the batch, so the recorded sup-norm is the sup-norm over the whole table
         assert record.sup_diff == pytest.approx(np.abs(Q - previous).max(), abs=1e-12)
         previous = Q
-    np.testing.assert_array_equal(result.q_function.greedy(np.arange(6.0)[:, None]), expected[-1].argmax(axis=1))
+    np.testing.assert_array_equal(
+        result.q_function.greedy(np.arange(6.0)[:, None]), expected[-1].argmax(axis=1)
+    )
 
 
 def test_fqi_with_an_exact_regressor_is_value_iteration_on_the_empirical_mdp():
@@ -107,10 +113,13 @@ def test_fqi_with_an_exact_regressor_is_value_iteration_on_the_empirical_mdp():
 
 
 def continuous_batch(n=400, seed=0):
-    """A drift on [-1, 1]^2 with actions {left, stay, right}; leaving the square past |x| = 0.95 is terminal."""
+    """A drift on [-1, 1]^2 with actions {left, stay, right}; leaving the square past |x| = 0.95 is
+    terminal."""
     rng = np.random.default_rng(seed)
     s, a = rng.uniform(-1, 1, (n, 2)), rng.integers(0, 3, n)
-    s_next = np.clip(s + 0.2 * np.column_stack([a - 1, np.zeros(n)]) + 0.05 * rng.standard_normal((n, 2)), -1, 1)
+    s_next = np.clip(
+        s + 0.2 * np.column_stack([a - 1, np.zeros(n)]) + 0.05 * rng.standard_normal((n, 2)), -1, 1
+    )
     return Transitions(s, a, 1.0 - np.abs(s_next).sum(axis=1), s_next, np.abs(s_next[:, 0]) > 0.95)
 
 
@@ -121,16 +130,22 @@ def reused(model):
 
 FIXED_KERNEL_FACTORIES = {  # each entry builds a fresh factory
     "kd-tree, a new one each iteration": lambda: lambda n: KDTreeRegressor(min_samples_split=5),
-    "frozen trees, one instance": lambda: reused(FrozenTotallyRandomizedTrees(10, min_samples_split=5, random_state=0)),
-    "totally-randomized, same seed each iteration": lambda: lambda n: make_regressor(
-        "totally-randomized", n_estimators=10, min_samples_split=5, random_state=0, n_jobs=1),
+    "frozen trees, one instance": lambda: reused(
+        FrozenTotallyRandomizedTrees(10, min_samples_split=5, random_state=0)
+    ),
+    "totally-randomized, same seed each iteration": lambda: (
+        lambda n: make_regressor(
+            "totally-randomized", n_estimators=10, min_samples_split=5, random_state=0, n_jobs=1
+        )
+    ),
 }
 
 
 @pytest.mark.parametrize("family", list(FIXED_KERNEL_FACTORIES))
 def test_a_fixed_kernel_makes_fqi_contract_at_rate_gamma(family):
-    result = fitted_q_iteration(continuous_batch(), FIXED_KERNEL_FACTORIES[family](), n_actions=3, gamma=0.9,
-                                n_iterations=20)
+    result = fitted_q_iteration(
+        continuous_batch(), FIXED_KERNEL_FACTORIES[family](), n_actions=3, gamma=0.9, n_iterations=20
+    )
     diffs = np.array([record.sup_diff for record in result.iterations])
     assert np.all(diffs[1:] <= 0.9 * diffs[:-1] + 1e-12)  # claim C7
     assert diffs[-1] > 0  # the iterates still move: the check is not vacuous
@@ -138,8 +153,11 @@ def test_a_fixed_kernel_makes_fqi_contract_at_rate_gamma(family):
 
 def test_extra_trees_iterates_stay_within_the_eq_3_5_bounds():
     batch = continuous_batch()
+
     def factory(n):
-        return make_regressor("extra-trees", n_estimators=5, min_samples_split=2, random_state=100 + n, n_jobs=1)
+        return make_regressor(
+            "extra-trees", n_estimators=5, min_samples_split=2, random_state=100 + n, n_jobs=1
+        )
 
     result = fitted_q_iteration(batch, factory, n_actions=3, gamma=0.9, n_iterations=15)
     for record in result.iterations:  # claim C6
@@ -151,8 +169,9 @@ def test_extra_trees_iterates_stay_within_the_eq_3_5_bounds():
 
 
 def test_bound_flags_catch_a_regressor_that_exceeds_them():
-    result = fitted_q_iteration(continuous_batch(50), lambda n: ConstantRegressor(1e6), n_actions=3, gamma=0.9,
-                                n_iterations=2)
+    result = fitted_q_iteration(
+        continuous_batch(50), lambda n: ConstantRegressor(1e6), n_actions=3, gamma=0.9, n_iterations=2
+    )
     assert not any(r.within_abs_bound or r.within_sharp_bounds for r in result.iterations)
     assert [r.sup_diff for r in result.iterations] == [1e6, 0.0]
 
@@ -169,8 +188,11 @@ def test_same_seeds_give_identical_iterates(name):
 
     first, second = run(), run()
     assert [dataclasses.replace(r, fit_seconds=0.0) for r in first.iterations] == [
-        dataclasses.replace(r, fit_seconds=0.0) for r in second.iterations]
-    np.testing.assert_array_equal(first.q_function.values(batch.states), second.q_function.values(batch.states))
+        dataclasses.replace(r, fit_seconds=0.0) for r in second.iterations
+    ]
+    np.testing.assert_array_equal(
+        first.q_function.values(batch.states), second.q_function.values(batch.states)
+    )
 
 
 def test_greedy_breaks_ties_toward_the_lowest_action():
@@ -185,15 +207,27 @@ def test_transitions_validate_and_combine():
     assert len(both) == 14
     np.testing.assert_array_equal(both.states[4:], batch.states)
     assert not both.states.flags.writeable
-    good = dict(states=np.zeros((3, 2)), actions=np.zeros(3, int), rewards=np.zeros(3),
-                next_states=np.zeros((3, 2)), terminal=np.zeros(3, bool))
-    for field, bad in [("actions", np.zeros(3)), ("actions", -np.ones(3, int)), ("terminal", np.zeros(3)),
-                       ("rewards", np.zeros(4)), ("next_states", np.zeros((3, 3))), ("states", np.zeros(3))]:
+    good = dict(
+        states=np.zeros((3, 2)),
+        actions=np.zeros(3, int),
+        rewards=np.zeros(3),
+        next_states=np.zeros((3, 2)),
+        terminal=np.zeros(3, bool),
+    )
+    for field, bad in [
+        ("actions", np.zeros(3)),
+        ("actions", -np.ones(3, int)),
+        ("terminal", np.zeros(3)),
+        ("rewards", np.zeros(4)),
+        ("next_states", np.zeros((3, 3))),
+        ("states", np.zeros(3)),
+    ]:
         with pytest.raises(ValueError, match=field):
             Transitions(**{**good, field: bad})
     with pytest.raises(ValueError, match="n_actions"):
-        fitted_q_iteration(batch, lambda n: TableRegressor(), n_actions=int(batch.actions.max()), gamma=0.9,
-                           n_iterations=1)
+        fitted_q_iteration(
+            batch, lambda n: TableRegressor(), n_actions=int(batch.actions.max()), gamma=0.9, n_iterations=1
+        )
 
 
 # --- fitted value iteration (Algorithm 7, Theorem 3) -----------------------------------------------
@@ -206,7 +240,9 @@ def test_fvi_with_an_averager_contracts_at_rate_gamma_to_its_fixed_point():
     result = fitted_value_iteration(mdp, support, averager, n_iterations=300)
     d = result.sup_diffs
     assert np.all(d[1:] <= 0.9 * d[:-1] + 1e-12)  # Theorem 3, claim C8
-    fixed_point_gap = fitted_value_iteration(mdp, support, averager, n_iterations=1, V0=result.values).sup_diffs[0]
+    fixed_point_gap = fitted_value_iteration(
+        mdp, support, averager, n_iterations=1, V0=result.values
+    ).sup_diffs[0]
     assert fixed_point_gap < 1e-10
 
 
@@ -223,7 +259,11 @@ def test_least_squares_fvi_diverges_on_the_tsitsiklis_van_roy_example_above_five
     V0 = phi[:, 0]
     least_squares = fitted_value_iteration(mdp, [0, 1], LeastSquaresLinear(phi), n_iterations=40, V0=V0)
     growth = 6 * gamma / 5  # w_{t+1} = (6 gamma / 5) w_t
-    np.testing.assert_allclose(least_squares.values_history, growth ** np.arange(41)[:, None] * V0, rtol=1e-10)
+    np.testing.assert_allclose(
+        least_squares.values_history, growth ** np.arange(41)[:, None] * V0, rtol=1e-10
+    )
     assert np.all(np.diff(least_squares.sup_diffs) > 0) == (gamma > 5 / 6)  # claim C8
     averager = fitted_value_iteration(mdp, [0, 1], KNNAverager(phi, k=1), n_iterations=40, V0=V0)
-    np.testing.assert_allclose(averager.values_history[1:], 2 * gamma ** np.arange(1, 41)[:, None] * np.ones(2))
+    np.testing.assert_allclose(
+        averager.values_history[1:], 2 * gamma ** np.arange(1, 41)[:, None] * np.ones(2)
+    )

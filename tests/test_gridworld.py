@@ -12,9 +12,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from thesis_lib.algorithms import tabular
-from thesis_lib.envs import gridworld
-from thesis_lib.envs.gridworld import (
+from thesis_lib.pvf import domain as gridworld
+from thesis_lib.pvf.domain import (
     EAST,
     GOAL_TRANSFER_SETTINGS,
     NORTH,
@@ -30,6 +29,7 @@ from thesis_lib.envs.gridworld import (
     state_index,
     three_rooms,
 )
+from thesis_lib.rl import tabular
 
 
 @functools.cache
@@ -95,8 +95,10 @@ def test_blocked_count_and_wall_segments():
     # outer border: 30 + 30 + 11 + 11; two interior walls of 10 wall cells, each seen from both sides
     assert d.blocked.sum() == 82 + 2 * 10 * 2
     assert d.wall_segments() == [
-        ((10.0, 0.0), (10.0, 5.0)), ((10.0, 6.0), (10.0, 11.0)),
-        ((20.0, 0.0), (20.0, 5.0)), ((20.0, 6.0), (20.0, 11.0)),
+        ((10.0, 0.0), (10.0, 5.0)),
+        ((10.0, 6.0), (10.0, 11.0)),
+        ((20.0, 0.0), (20.0, 5.0)),
+        ((20.0, 6.0), (20.0, 11.0)),
     ]
     assert three_rooms(door_rows=(1, 11)).wall_segments()[0] == ((10.0, 1.0), (10.0, 10.0))
 
@@ -217,7 +219,9 @@ def test_inverse_hitting_time_on_a_deterministic_corridor():
     assert tabular.mean_inverse_hitting_time(c.mdp, east) == pytest.approx((1 / 2 + 1 + 1) / 3)
     assert np.allclose(tabular.inverse_hitting_times(c.mdp, np.full(3, WEST)), [0, 0, 1])  # never arrives
     c5 = corridor(5, success=1.0)
-    assert np.allclose(tabular.inverse_hitting_times(c5.mdp, np.full(5, EAST), horizon=2), [0, 0, 1 / 2, 1, 1])
+    assert np.allclose(
+        tabular.inverse_hitting_times(c5.mdp, np.full(5, EAST), horizon=2), [0, 0, 1 / 2, 1, 1]
+    )
     # discounted return: +1 on entering, so V = gamma^(T - 1)
     assert tabular.mean_discounted_return(c.mdp, east) == pytest.approx((0.9 + 1 + 0) / 3)
 
@@ -226,7 +230,9 @@ def test_inverse_hitting_time_of_a_geometric_wait():
     p = 0.6
     c = corridor(2, success=p)
     # T ~ Geometric(p): E[1/T] = sum_t p (1-p)^(t-1) / t = -p ln(p) / (1 - p)
-    assert tabular.inverse_hitting_times(c.mdp, np.full(2, EAST))[0] == pytest.approx(-p * np.log(p) / (1 - p))
+    assert tabular.inverse_hitting_times(c.mdp, np.full(2, EAST))[0] == pytest.approx(
+        -p * np.log(p) / (1 - p)
+    )
 
 
 def test_inverse_hitting_time_against_monte_carlo():

@@ -7,11 +7,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from thesis_lib.envs import deeptraffic as dt
-from thesis_lib.experiments import highway
+from thesis_lib.highway import deeptraffic as dt
+from thesis_lib.highway import env as traffic_env
+from thesis_lib.highway import experiments as highway
 
-TINY = highway.ProtocolConfig(batch_transitions=132, fqi_iterations=2, n_trees=3, min_samples_split=5,
-                              eval_runs=4)
+TINY = highway.ProtocolConfig(
+    batch_transitions=132, fqi_iterations=2, n_trees=3, min_samples_split=5, eval_runs=4
+)
 
 
 def test_collected_batch_is_whole_runs_of_non_terminal_transitions() -> None:
@@ -68,10 +70,13 @@ def test_an_extra_seed_of_batch_r_is_batch_r_under_that_seed() -> None:
     # Fig 5.5 marks the seeds of batch R only when there is more than the main one
     import matplotlib.pyplot as plt
 
-    from thesis_lib import plotting_highway
+    from thesis_lib.highway import plots as plotting_highway
 
     levels = {"noop": np.array([50.0]), "random": np.array([55.0])}
-    for means, marked in ((main.mean[[4, 5]][None], False), (np.stack([main.mean[[4, 5]], other.mean(1)]), True)):
+    for means, marked in (
+        (main.mean[[4, 5]][None], False),
+        (np.stack([main.mean[[4, 5]], other.mean(1)]), True),
+    ):
         data = highway.Fig55(experiment, levels, 60.0, highway.BatchRSeeds(np.array([5, 6]), means))
         fig = plotting_highway.plot_fqi_iterations(data)
         labels = fig.axes[0].get_legend_handles_labels()[1]
@@ -85,11 +90,18 @@ def test_batch_r_seeds_put_the_main_seed_first(monkeypatch) -> None:
     budgets = {**highway.budget("highway", "smoke"), "batch_r_seeds": 3}
     monkeypatch.setattr(highway, "budget", lambda part, profile=None: budgets)
     jobs = highway.batch_r_seed_jobs("smoke")
-    assert len(jobs) == 2 and len({seed for _, seed in jobs}) == 2 and highway.BASE_SEED not in {s for _, s in jobs}
+    assert (
+        len(jobs) == 2
+        and len({seed for _, seed in jobs}) == 2
+        and highway.BASE_SEED not in {s for _, s in jobs}
+    )
     main = SimpleNamespace(random=SimpleNamespace(mean=np.arange(1.0, 4.0)))  # iterates 1..3
     monkeypatch.setattr(highway, "fqi_experiment", lambda profile=None: main)
-    monkeypatch.setattr(highway, "run_jobs", lambda f, jobs, desc=None: [np.full((1, 4), 10.0 * (i + 1))
-                                                                         for i, _ in enumerate(jobs)])
+    monkeypatch.setattr(
+        highway,
+        "run_jobs",
+        lambda f, jobs, desc=None: [np.full((1, 4), 10.0 * (i + 1)) for i, _ in enumerate(jobs)],
+    )
     seeds = highway.batch_r_seeds("smoke")  # the smoke protocol runs 3 iterations: one checkpoint, the last
     np.testing.assert_array_equal(seeds.iterations, [3])
     np.testing.assert_array_equal(seeds.means, [[3.0], [10.0], [20.0]])
@@ -103,7 +115,7 @@ def test_protocol_rejects_partial_runs_and_bad_epsilon() -> None:
 
 
 def test_vector_env_is_the_batch_and_resets_itself() -> None:
-    envs = dt.DeepTrafficVectorEnv(3, frames_per_run=95)  # 3 decisions of 30 frames, then the end
+    envs = traffic_env.DeepTrafficVectorEnv(3, frames_per_run=95)  # 3 decisions of 30 frames, then the end
     obs, _ = envs.reset(seed=4)
     keys = np.random.default_rng(4).integers(0, 2**63, size=3, dtype=np.uint64)
     batch = dt.TrafficBatch(envs.config, keys)
@@ -121,13 +133,13 @@ def test_vector_env_is_the_batch_and_resets_itself() -> None:
 
 
 def test_dqn_trains_on_parallel_roads() -> None:
-    from thesis_lib.algorithms import dqn
+    from thesis_lib.rl import dqn
 
     config = replace(dqn.DT_DQN, total_steps=400, burnin=100, start_learn_threshold=100, experience_size=400)
-    envs = dt.DeepTrafficVectorEnv(4, reward="deeptraffic")
+    envs = traffic_env.DeepTrafficVectorEnv(4, reward="deeptraffic")
     result = dqn.train_dqn(envs, config, seed=0)
     assert len(result.losses) == 400 - 100 + 1  # one update per transition from the 100th on
-    again = dqn.train_dqn(dt.DeepTrafficVectorEnv(4, reward="deeptraffic"), config, seed=0)
+    again = dqn.train_dqn(traffic_env.DeepTrafficVectorEnv(4, reward="deeptraffic"), config, seed=0)
     np.testing.assert_array_equal(result.losses, again.losses)
     with pytest.raises(ValueError, match="multiple"):
         dqn.train_dqn(envs, replace(config, total_steps=402), seed=0)
@@ -139,7 +151,7 @@ def test_stable_baselines3_trains_on_the_roads() -> None:
 
 
 def test_clone_runs_keep_the_game_score_and_the_ego_speed() -> None:
-    from thesis_lib.experiments import highway_clones
+    from thesis_lib.highway import clones as highway_clones
 
     env = replace(TINY.env, frames_per_run=331)  # 11 decisions
     config = highway_clones.ClonesConfig(replace(TINY, env=env), (0, 3))

@@ -3,10 +3,9 @@
 import re
 import tomllib
 
+from conftest import ROOT
 from packaging.requirements import Requirement
 from packaging.utils import canonicalize_name
-
-from conftest import ROOT
 
 
 def locked() -> dict[str, str]:
@@ -41,9 +40,28 @@ def test_the_issue_s_required_packages_are_pinned():
     pins = locked()
     assert pins["jupyter-book"] == "1.0.4.post1"
     assert pins["torch"].startswith("2.13.0")
-    required = ["nbclient", "jupytext", "ipykernel", "numpy", "scipy", "scikit-learn", "matplotlib",
-                "gymnasium", "highway-env", "pymunk", "tqdm", "joblib", "onnx", "onnxruntime",
-                "stable-baselines3", "sphinx-proof", "sphinxcontrib-bibtex", "dask", "distributed",
-                "pytest", "hypothesis"]
+    required = [
+        "nbclient",
+        "jupytext",
+        "ipykernel",
+        "numpy",
+        "scipy",
+        "scikit-learn",
+        "matplotlib",
+        "gymnasium",
+        "highway-env",
+        "pymunk",
+        "tqdm",
+        "joblib",
+        "onnx",
+        "onnxruntime",
+        "stable-baselines3",
+        "sphinx-proof",
+        "sphinxcontrib-bibtex",
+        "dask",
+        "distributed",
+        "pytest",
+        "hypothesis",
+    ]
     assert not [p for p in required if p not in pins]
     assert not [p for p in pins if p.startswith("nvidia-")], "the CPU build of torch must be pinned"

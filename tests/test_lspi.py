@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from thesis_lib.algorithms import lspi as L
-from thesis_lib.algorithms import tabular
+from thesis_lib.pvf import lspi as L
+from thesis_lib.rl import tabular
 
 
 def exact_q(mdp, policy):
@@ -18,8 +18,14 @@ def enumerated_samples(mdp, *, skip_terminal=True):
     s, a, s_next = np.nonzero(mdp.P > 0)
     keep = ~mdp.terminal[s] if skip_terminal else np.ones(len(s), bool)
     s, a, s_next = s[keep], a[keep], s_next[keep]
-    return dict(s=s, a=a, r=mdp.R[s, a], s_next=s_next, terminal=mdp.terminal[s_next],
-                sample_weight=mdp.P[s, a, s_next])
+    return dict(
+        s=s,
+        a=a,
+        r=mdp.R[s, a],
+        s_next=s_next,
+        terminal=mdp.terminal[s_next],
+        sample_weight=mdp.P[s, a, s_next],
+    )
 
 
 def random_policy(mdp, seed):
@@ -134,8 +140,14 @@ def test_a_duplicated_feature_column_is_survived_and_flagged():
 
 def test_lstdq_rejects_malformed_input():
     features, s = np.eye(4), np.array([0, 1])
-    ok = dict(a=np.array([0, 1]), r=np.zeros(2), s_next=np.array([1, 0]), terminal=np.zeros(2, bool),
-              policy=np.array([0, 0]), gamma=0.9)
+    ok = dict(
+        a=np.array([0, 1]),
+        r=np.zeros(2),
+        s_next=np.array([1, 0]),
+        terminal=np.zeros(2, bool),
+        policy=np.array([0, 0]),
+        gamma=0.9,
+    )
     L.lstdq(features, 2, s, **ok)
     with pytest.raises(ValueError, match="multiple of n_actions"):
         L.lstdq(np.eye(5), 2, s, **ok)
@@ -195,9 +207,14 @@ def test_terminal_transitions_are_not_bootstrapped():
     # pass-through transitions out of the goal, as if it were an ordinary cell, with reward 5 to make
     # Q_hat(goal, .) large
     goal = S - 1
-    extra = dict(s=np.array([goal, goal]), a=np.array([0, 1]), r=np.array([5.0, 5.0]),
-                 s_next=np.array([goal - 1, goal]), terminal=np.array([False, False]),
-                 sample_weight=np.array([1.0, 1.0]))
+    extra = dict(
+        s=np.array([goal, goal]),
+        a=np.array([0, 1]),
+        r=np.array([5.0, 5.0]),
+        s_next=np.array([goal - 1, goal]),
+        terminal=np.array([False, False]),
+        sample_weight=np.array([1.0, 1.0]),
+    )
     batch = {key: np.concatenate([samples[key], extra[key]]) for key in samples}
     config = L.LSPIConfig(ridge=0.0, init="zeros")
     result = L.lspi(np.eye(S * A), A, **batch, config=config, seed=None)
@@ -206,13 +223,15 @@ def test_terminal_transitions_are_not_bootstrapped():
     assert np.abs(q_hat[goal]).max() > 1.0
     assert np.max(np.abs(q_hat[:goal] - q_star[:goal])) < 1e-8
     # ignoring the flags bootstraps from Q_hat(goal, .) and is visibly wrong
-    ignored = L.lspi(np.eye(S * A), A, **{**batch, "terminal": np.zeros(len(batch["s"]), bool)},
-                     config=config, seed=None)
+    ignored = L.lspi(
+        np.eye(S * A), A, **{**batch, "terminal": np.zeros(len(batch["s"]), bool)}, config=config, seed=None
+    )
     assert np.max(np.abs(ignored.q_values(np.eye(S * A), A)[:goal] - q_star[:goal])) > 0.1
 
 
 def test_terminal_goal_without_goal_samples_falls_back_and_gives_q_star():
-    """Dropping the goal's own transitions (spec A11) leaves zero rows in A: least squares gives w = 0 there."""
+    """Dropping the goal's own transitions (spec A11) leaves zero rows in A: least squares gives w =
+    0 there."""
     mdp = chain_with_absorbing_goal(8)
     q_star = tabular.action_values(mdp, tabular.value_iteration(mdp, tol=1e-12).values)
     result = L.lspi(np.eye(16), 2, **enumerated_samples(mdp), config=L.LSPIConfig(ridge=0.0), seed=0)
@@ -231,8 +250,13 @@ def one_feature_two_cycle():
     (so next ``pi = 1``); ``pi = 1`` gives ``A = 4.6``, ``w = 1 / 4.6`` (so next ``pi = 0``).
     """
     features = np.array([[2.0], [1.0], [2.0], [1.0]])
-    samples = dict(s=np.array([0, 0, 1, 1]), a=np.array([0, 1, 0, 1]), r=np.array([-1.0, 2.0, 1.0, -1.0]),
-                   s_next=np.array([1, 1, 1, 1]), terminal=np.zeros(4, bool))
+    samples = dict(
+        s=np.array([0, 0, 1, 1]),
+        a=np.array([0, 1, 0, 1]),
+        r=np.array([-1.0, 2.0, 1.0, -1.0]),
+        s_next=np.array([1, 1, 1, 1]),
+        terminal=np.zeros(4, bool),
+    )
     return features, samples
 
 
@@ -267,8 +291,13 @@ def test_same_seed_same_weights_and_zeros_ignore_the_seed():
     rng = np.random.default_rng(11)
     S, A, K, n = 20, 4, 8, 3000
     features = rng.standard_normal((S * A, K))
-    batch = dict(s=rng.integers(S, size=n), a=rng.integers(A, size=n), r=rng.random(n),
-                 s_next=rng.integers(S, size=n), terminal=rng.random(n) < 0.05)
+    batch = dict(
+        s=rng.integers(S, size=n),
+        a=rng.integers(A, size=n),
+        r=rng.random(n),
+        s_next=rng.integers(S, size=n),
+        terminal=rng.random(n) < 0.05,
+    )
     first = L.lspi(features, A, **batch, seed=123)
     again = L.lspi(features, A, **batch, seed=123)
     other = L.lspi(features, A, **batch, seed=124)
@@ -314,8 +343,17 @@ def test_bellman_residual_skips_terminal_pairs_and_does_not_bootstrap_from_them(
 
 @pytest.mark.parametrize(
     ("field", "value"),
-    [("gamma", 1.0), ("gamma", -0.1), ("tol", 0.0), ("max_iter", 0), ("max_iter", 2.5), ("max_iter", True),
-     ("ridge", -1e-6), ("init", "uniform"), ("tie_break", "random")],
+    [
+        ("gamma", 1.0),
+        ("gamma", -0.1),
+        ("tol", 0.0),
+        ("max_iter", 0),
+        ("max_iter", 2.5),
+        ("max_iter", True),
+        ("ridge", -1e-6),
+        ("init", "uniform"),
+        ("tie_break", "random"),
+    ],
 )
 def test_config_rejects_bad_values_naming_the_field(field, value):
     with pytest.raises(ValueError, match=field):
@@ -325,8 +363,9 @@ def test_config_rejects_bad_values_naming_the_field(field, value):
 def test_config_error_lists_the_allowed_values():
     with pytest.raises(ValueError, match="normal.*zeros"):
         L.LSPIConfig(init="random")
-    assert L.LSPIConfig() == L.LSPIConfig(gamma=0.9, tol=1e-3, max_iter=16, ridge=1e-6, init="normal",
-                                          tie_break="lowest")
+    assert L.LSPIConfig() == L.LSPIConfig(
+        gamma=0.9, tol=1e-3, max_iter=16, ridge=1e-6, init="normal", tie_break="lowest"
+    )
 
 
 def test_pad_curve():

@@ -15,12 +15,18 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import torch  # noqa: E402
 
-from thesis_lib import registry  # noqa: E402
-from thesis_lib.experiments import navigation_deploy as nd  # noqa: E402
+from thesis_lib import book  # noqa: E402
+from thesis_lib.navigation import deployment as nd  # noqa: E402
+from thesis_lib.navigation import plots_deploy  # noqa: E402
 
 torch.set_num_threads(1)
 
-FIGURE_IDS = ("navigation/latency", "navigation/node-timeline", "navigation/node-graph")
+FIGURE_IDS = (
+    "navigation/latency",
+    "navigation/node-timeline",
+    "navigation/node-graph",
+    "navigation/watchdog",
+)
 
 
 @pytest.fixture(scope="module")
@@ -29,12 +35,16 @@ def dep() -> nd.Deployment:
 
 
 def test_config_follows_the_profile_budget() -> None:
-    from thesis_lib.profiles import budget
+    from thesis_lib.core.profiles import budget
 
     config = nd.deploy_config("smoke")
     b = budget("navigation", "smoke")
     assert (config.parity_states, config.latency_calls, config.node_steps, config.suite_episodes) == (
-        b["parity_states"], b["latency_calls"], b["node_steps"], b["suite_episodes"])
+        b["parity_states"],
+        b["latency_calls"],
+        b["node_steps"],
+        b["suite_episodes"],
+    )
     assert config.profile == "smoke" and config.parity_target == 1e-5
     with pytest.raises(ValueError, match="fault kind"):
         nd.DeployConfig(profile="smoke", faults=(("unplug", 1.0, 2.0),))
@@ -73,13 +83,25 @@ def test_closed_loop_produces_a_timeline_and_a_graph(dep: nd.Deployment) -> None
     assert node.env_steps == dep.config.node_steps
     n = len(node.stamp)
     assert n >= node.env_steps + 1
-    for array in (node.scan_age_s, node.latency_ms, node.v, node.omega, node.min_range_m, node.stop_reason,
-                  node.episode):
+    for array in (
+        node.scan_age_s,
+        node.latency_ms,
+        node.v,
+        node.omega,
+        node.min_range_m,
+        node.stop_reason,
+        node.episode,
+    ):
         assert len(array) == n
     assert np.all(np.diff(node.stamp) >= -1e-9)  # one bus clock over all episodes
     assert np.all(node.latency_ms > 0) and np.all(node.v >= 0) and np.all(node.v <= node.v_max + 1e-9)
     assert [e.outcome for e in node.episodes][-1] == "running" or node.episodes[-1].outcome in (
-        "goal", "collision", "timeout", "stop:obstacle", "stop:goal_reached")
+        "goal",
+        "collision",
+        "timeout",
+        "stop:obstacle",
+        "stop:goal_reached",
+    )
     assert sum(e.n_steps for e in node.episodes) == node.env_steps
     assert set(node.graph) == {"/scan", "/fix", "/imu/data", "/goal", "/cmd_vel"}
     assert node.graph["/cmd_vel"]["publishers"] == ["policy_node"]
@@ -98,8 +120,11 @@ def test_watchdog_stops_on_each_injected_fault(dep: nd.Deployment) -> None:
     assert np.all(wd.v[faulty] == 0) and np.all(wd.omega[faulty] == 0)
     # beside the faults, only the first periods of an episode, before E3's 1-2 steps of latency have passed
     assert {reason for _, reason, _ in wd.errors} - {"no_scan"} == set(expected.values())
-    assert all(message.startswith("no /scan message received yet") for _, reason, message in wd.errors
-               if reason == "no_scan")
+    assert all(
+        message.startswith("no /scan message received yet")
+        for _, reason, message in wd.errors
+        if reason == "no_scan"
+    )
     assert any(line.startswith("ERROR") and "stale_scan" in line for line in wd.log)
     assert "fault_injector" in wd.graph["/scan"]["publishers"]
     # the two loops share the first episode's seed: before the first fault they are the same run
@@ -111,34 +136,43 @@ def test_watchdog_stops_on_each_injected_fault(dep: nd.Deployment) -> None:
 
 def test_figures_are_registered_and_plot(dep: nd.Deployment) -> None:
     for id in FIGURE_IDS:
-        spec = registry.FIGURES[id]
-        assert spec.notebook == nd.NOTEBOOK
+        spec = book.figure(id)
+        assert book.declared(id).notebook == nd.NOTEBOOK
         fig = spec.plot(spec.compute("smoke"))
         assert fig.axes
         plt.close(fig)
-    fig = nd.plots.plot_node_timeline(dep.watchdog)
+    fig = plots_deploy.plot_node_timeline(dep.watchdog)
     plt.close(fig)
-    fig = nd.plots.plot_node_graph(dep.watchdog)
+    fig = plots_deploy.plot_node_graph(dep.watchdog)
     plt.close(fig)
-    table = nd.plots.deployment_table_html(dep)
+    table = plots_deploy.deployment_table_html(dep)
     assert table.startswith("<table") and "ONNX" in table
-    assert "stale_scan" in nd.plots.error_log_html(dep.watchdog)
+    assert "stale_scan" in plots_deploy.error_log_html(dep.watchdog)
 
 
 def test_c12_values(dep: nd.Deployment) -> None:
     values = nd.c12("smoke")
     assert values["parity_target"] == 1e-5 and values["parity_max"] == dep.parity_max
     assert set(values["p99_ms"]) == set(nd.ENGINES) and values["control_period_ms"] == 200.0
-    for key in ("success_torch", "success_onnx", "success_fp16", "fp16_max_deviation", "fp16_mean_deviation",
-                "noise_floor", "node_tick_p99_ms"):
+    for key in (
+        "success_torch",
+        "success_onnx",
+        "success_fp16",
+        "fp16_max_deviation",
+        "fp16_mean_deviation",
+        "noise_floor",
+        "node_tick_p99_ms",
+    ):
         assert math.isfinite(values[key])
 
 
 def test_graph_layers_places_the_loop() -> None:
-    graph = {"/a": {"types": ["X"], "publishers": ["src"], "subscribers": ["mid"]},
-             "/b": {"types": ["Y"], "publishers": ["mid"], "subscribers": ["src"]},
-             "/c": {"types": ["Z"], "publishers": ["src"], "subscribers": ["mid"]}}  # src publishes most: the root
-    position, edges = nd.plots.graph_layers(graph)
+    graph = {
+        "/a": {"types": ["X"], "publishers": ["src"], "subscribers": ["mid"]},
+        "/b": {"types": ["Y"], "publishers": ["mid"], "subscribers": ["src"]},
+        "/c": {"types": ["Z"], "publishers": ["src"], "subscribers": ["mid"]},
+    }  # src publishes most: the root
+    position, edges = plots_deploy.graph_layers(graph)
     assert position[("node", "src")][0] == 0 and position[("topic", "/a")][0] == 1
     assert position[("node", "mid")][0] == 2 and position[("topic", "/b")][0] == 3
     assert [(a, b) for a, b, back in edges if back] == [(("topic", "/b"), ("node", "src"))]

@@ -15,8 +15,16 @@ from hypothesis import strategies as st
 
 matplotlib.use("Agg")
 
-from thesis_lib.envs import navigation as nav  # noqa: E402
-from thesis_lib.envs.navigation import SUITES, LayoutError, MaplessNavEnv, NavConfig, beam_angles, nav_reward, suite  # noqa: E402
+from thesis_lib.navigation import env as nav  # noqa: E402
+from thesis_lib.navigation.env import (  # noqa: E402
+    SUITES,
+    LayoutError,
+    MaplessNavEnv,
+    NavConfig,
+    beam_angles,
+    nav_reward,
+    suite,
+)
 
 DIAG = 20.0 * math.sqrt(2.0)
 OPEN = {"obstacles": [], "pose": (10.0, 10.0, 0.0), "target": (16.0, 10.0)}
@@ -81,9 +89,15 @@ def test_beam_angles_a1_schemes():
     left = deg(beam_angles("left_closed", 16, "laser"))
     assert left[0] == pytest.approx(-90.0) and left[-1] == pytest.approx(78.75)
     lin = deg(beam_angles("linspace", 16, "laser"))
-    assert lin[0] == pytest.approx(-90.0) and lin[-1] == pytest.approx(90.0) and np.allclose(np.diff(lin), 12.0)
+    assert (
+        lin[0] == pytest.approx(-90.0) and lin[-1] == pytest.approx(90.0) and np.allclose(np.diff(lin), 12.0)
+    )
     depth = deg(beam_angles("centred", 16, "depth"))
-    assert depth[0] == pytest.approx(-42.1875) and depth[-1] == pytest.approx(42.1875) and np.allclose(np.diff(depth), 5.625)
+    assert (
+        depth[0] == pytest.approx(-42.1875)
+        and depth[-1] == pytest.approx(42.1875)
+        and np.allclose(np.diff(depth), 5.625)
+    )
     assert deg(beam_angles("left_closed", 16, "depth"))[-1] == pytest.approx(39.375)
     env = MaplessNavEnv(beam_scheme="linspace")
     assert np.allclose(env.beam_angles, beam_angles("linspace"))
@@ -406,12 +420,19 @@ def test_latency_delays_the_observation():
 
 
 actions = st.lists(
-    st.tuples(st.floats(-0.5, 1.5, allow_nan=False), st.floats(-1.5, 1.5, allow_nan=False)), min_size=1, max_size=8
+    st.tuples(st.floats(-0.5, 1.5, allow_nan=False), st.floats(-1.5, 1.5, allow_nan=False)),
+    min_size=1,
+    max_size=8,
 )
 
 
 @FAST
-@given(seed=st.integers(0, 2**31 - 1), plan=actions, sensor=st.sampled_from(["laser", "depth"]), name=st.sampled_from(["E0", "E2"]))
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    plan=actions,
+    sensor=st.sampled_from(["laser", "depth"]),
+    name=st.sampled_from(["E0", "E2"]),
+)
 def test_ranges_lie_in_0_to_max_range(seed, plan, sensor, name):
     env = MaplessNavEnv(suite(name, sensor))
     _, info = env.reset(seed=seed)
@@ -429,7 +450,9 @@ def test_ranges_lie_in_0_to_max_range(seed, plan, sensor, name):
 @given(seed=st.integers(0, 2**31 - 1), plan=actions, repeat=st.integers(1, 15))
 def test_dynamic_robot_never_passes_through_walls_or_obstacles(seed, plan, repeat):
     # The sensor rule is off (collision_range 0) so the robot keeps pushing into what it meets.
-    env = MaplessNavEnv(suite("E1"), collision_range=0.0, collision_rule="sensor", max_steps=120, n_obstacles=14)
+    env = MaplessNavEnv(
+        suite("E1"), collision_range=0.0, collision_rule="sensor", max_steps=120, n_obstacles=14
+    )
     env.reset(seed=seed)
     polygons = env.obstacle_polygons
     schedule = [a for a in plan for _ in range(repeat)]
@@ -443,7 +466,12 @@ def test_dynamic_robot_never_passes_through_walls_or_obstacles(seed, plan, repea
 
 
 @FAST
-@given(seed=st.integers(0, 2**31 - 1), plan=actions, name=st.sampled_from(["E0", "E3"]), sensor=st.sampled_from(["laser", "depth"]))
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    plan=actions,
+    name=st.sampled_from(["E0", "E3"]),
+    sensor=st.sampled_from(["laser", "depth"]),
+)
 def test_same_seed_gives_the_same_episode(seed, plan, name, sensor):
     def episode(env):
         obs, _ = env.reset(seed=seed)
@@ -479,7 +507,14 @@ def test_each_suite_builds_and_runs(name, sensor):
     for _ in range(5):
         obs, reward, terminated, truncated, info = env.step([0.5, 0.1])
         assert env.observation_space.contains(obs) and set(info) >= {
-            "outcome", "d", "min_range", "pose", "unsensed_contact", "physical_contact", "path_length", "steps"
+            "outcome",
+            "d",
+            "min_range",
+            "pose",
+            "unsensed_contact",
+            "physical_contact",
+            "path_length",
+            "steps",
         }
         if terminated or truncated:
             env.reset()
@@ -490,11 +525,20 @@ def test_suite_settings():
     e1 = MaplessNavEnv(suite("E1"))
     e1.reset(seed=0)
     params = e1.body_params
-    assert 105.0 <= params["mass"] <= 195.0 and 0.4 <= params["friction"] <= 1.0 and 0.1 <= params["actuator_lag"] <= 0.3
+    assert (
+        105.0 <= params["mass"] <= 195.0
+        and 0.4 <= params["friction"] <= 1.0
+        and 0.1 <= params["actuator_lag"] <= 0.3
+    )
     assert suite("E2", "depth").depth_max_range == 4.0 and suite("E2", "depth").range_noise_quad == 0.005
     assert suite("E2").range_noise_const == 0.01 and suite("E2").range_noise_prop == 0.01
     e3 = suite("E3")
-    assert e3.dynamics == "dynamic" and e3.obstacle_shapes == "mixed" and e3.obs_latency == (1, 2) and e3.gps_noise == 0.5
+    assert (
+        e3.dynamics == "dynamic"
+        and e3.obstacle_shapes == "mixed"
+        and e3.obs_latency == (1, 2)
+        and e3.gps_noise == 0.5
+    )
     for name, side, count in (("E4-40", 40.0, 40), ("E4-60", 60.0, 90)):
         config = suite(name)
         assert config.arena_size == side and config.n_obstacles == count
@@ -508,11 +552,35 @@ def test_suite_settings():
 
 def test_defaults_are_the_training_env():
     cfg = NavConfig()
-    assert (cfg.arena_size, cfg.n_obstacles, cfg.obstacle_size, cfg.n_beams, cfg.max_range) == (20.0, 10, (2.0, 1.0), 16, 5.0)
-    assert (cfg.collision_range, cfg.goal_radius, cfg.max_steps, cfg.physics_dt, cfg.control_dt, cfg.substeps) == (1.0, 1.0, 500, 0.05, 0.2, 4)
+    assert (cfg.arena_size, cfg.n_obstacles, cfg.obstacle_size, cfg.n_beams, cfg.max_range) == (
+        20.0,
+        10,
+        (2.0, 1.0),
+        16,
+        5.0,
+    )
+    assert (
+        cfg.collision_range,
+        cfg.goal_radius,
+        cfg.max_steps,
+        cfg.physics_dt,
+        cfg.control_dt,
+        cfg.substeps,
+    ) == (1.0, 1.0, 500, 0.05, 0.2, 4)
     assert cfg.sensor == "laser" and cfg.dynamics == "kinematic" and cfg.reset_mode == "thesis"
-    noise = ("range_noise_const", "range_noise_prop", "range_noise_quad", "range_dropout", "beam_jitter_deg",
-             "range_quantum", "gps_noise", "gps_bias_walk", "imu_yaw_noise_deg", "imu_yaw_bias_deg", "control_jitter")
+    noise = (
+        "range_noise_const",
+        "range_noise_prop",
+        "range_noise_quad",
+        "range_dropout",
+        "beam_jitter_deg",
+        "range_quantum",
+        "gps_noise",
+        "gps_bias_walk",
+        "imu_yaw_noise_deg",
+        "imu_yaw_bias_deg",
+        "control_jitter",
+    )
     assert all(getattr(cfg, name) == 0.0 for name in noise) and cfg.obs_latency == (0, 0)
     table = nav.provenance_table()
     assert len(table) == len(nav.fields(NavConfig))
@@ -577,7 +645,7 @@ def test_bad_env_arguments():
 def test_rendering():
     import matplotlib.pyplot as plt
 
-    from thesis_lib.envs.navigation_render import animate, draw_layout, render_frame
+    from thesis_lib.navigation.render import animate, draw_layout, render_frame
 
     env = MaplessNavEnv(render_mode="rgb_array")
     env.reset(seed=0)

@@ -7,11 +7,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from thesis_lib.claims import Verdict
-from thesis_lib.envs.navigation import DiscreteActions, MaplessNavEnv, discrete_action_grid
-from thesis_lib.experiments import navigation as nav
-from thesis_lib.experiments import navigation_ablation as ab
-from thesis_lib.experiments import navigation_discrete as nd
+from thesis_lib.core.claims import Verdict
+from thesis_lib.navigation import ablation as ab
+from thesis_lib.navigation import discrete as nd
+from thesis_lib.navigation import experiments as nav
+from thesis_lib.navigation import ledger
+from thesis_lib.navigation.env import DiscreteActions, MaplessNavEnv, discrete_action_grid
 
 
 def _fake_run(global_steps, outcomes, returns, total_steps=100):
@@ -19,10 +20,17 @@ def _fake_run(global_steps, outcomes, returns, total_steps=100):
     config = nav.run_config("smoke", steps=total_steps)
     n = len(global_steps)
     episodes = {key: np.zeros(n) for key in nav.CURVE_KEYS}
-    episodes.update(global_step=np.array(global_steps), outcome=np.array(outcomes), episode=np.arange(n),
-                    **{"return": np.array(returns, float)})
-    evaluations = {"step": np.array([0, total_steps]), "success_rate": np.array([0.0, 0.5]),
-                   "collision_rate": np.array([1.0, 0.5])}
+    episodes.update(
+        global_step=np.array(global_steps),
+        outcome=np.array(outcomes),
+        episode=np.arange(n),
+        **{"return": np.array(returns, float)},
+    )
+    evaluations = {
+        "step": np.array([0, total_steps]),
+        "success_rate": np.array([0.0, 0.5]),
+        "collision_rate": np.array([1.0, 0.5]),
+    }
     result = type("Result", (), {"episodes": episodes, "evaluations": evaluations})()
     return nav.TrainRun(config, 0, result, 1.0)
 
@@ -74,15 +82,23 @@ def test_noise_multiples_scale_the_e2_sensor_model():
 
 
 def test_verdict_rules():
-    assert nav.learned_verdict((0.6, 0.0, 0.5)) is Verdict.CONFIRMED
-    assert nav.learned_verdict((0.2, 0.0, 0.3)) is Verdict.PARTLY
-    assert nav.learned_verdict((0.0, 0.0, 0.05)) is Verdict.REFUTED
-    good = {"parity_max": 2e-6, "parity_target": 1e-5, "noise_floor": 1e-6, "success_change_fp16": 0.0,
-            "p99_max_ms": 1.0, "control_period_ms": 200.0}
-    assert nav.c12_verdict(good) is Verdict.CONFIRMED
-    assert nav.c12_verdict({**good, "parity_max": 1e-3}) is Verdict.PARTLY
-    assert nav.c12_verdict({**good, "parity_max": 1e-3, "success_change_fp16": 0.2, "p99_max_ms": 50}) \
+    assert ledger.learned_verdict((0.6, 0.0, 0.5)) is Verdict.CONFIRMED
+    assert ledger.learned_verdict((0.2, 0.0, 0.3)) is Verdict.PARTLY
+    assert ledger.learned_verdict((0.0, 0.0, 0.05)) is Verdict.REFUTED
+    good = {
+        "parity_max": 2e-6,
+        "parity_target": 1e-5,
+        "noise_floor": 1e-6,
+        "success_change_fp16": 0.0,
+        "p99_max_ms": 1.0,
+        "control_period_ms": 200.0,
+    }
+    assert ledger.c12_verdict(good) is Verdict.CONFIRMED
+    assert ledger.c12_verdict({**good, "parity_max": 1e-3}) is Verdict.PARTLY
+    assert (
+        ledger.c12_verdict({**good, "parity_max": 1e-3, "success_change_fp16": 0.2, "p99_max_ms": 50})
         is Verdict.REFUTED
+    )
 
 
 def test_ablations_change_one_setting_and_share_the_baseline():
@@ -102,13 +118,15 @@ def test_ablations_change_one_setting_and_share_the_baseline():
 def test_early_exploration_of_table_5_1_keeps_the_robot_moving():
     config = ab.early_jobs("smoke")[0][0]
     template = ab.early_run(config, 7)
-    zero_mean = ab.early_run(dataclasses.replace(config, noise=dataclasses.replace(config.noise, mu=(0.0, 0.0))), 7)
+    zero_mean = ab.early_run(
+        dataclasses.replace(config, noise=dataclasses.replace(config.noise, mu=(0.0, 0.0))), 7
+    )
     # at epsilon ~ 1 the template's v is N(0.5, 0.2^2) clipped: P(v < 0.05) ~ 1.2%; with mu_v = 0 about half
     assert template.slow_fraction < 0.1 < 0.3 < zero_mean.slow_fraction
 
 
 def test_the_ledger_has_every_claim_with_a_computed_verdict():
-    records = nav.claims("smoke")
+    records = ledger.claims("smoke")
     assert [r.id for r in records] == [f"C{i}" for i in range(1, 16)]
     assert all(isinstance(r.verdict, Verdict) for r in records)
     c1 = records[0]
@@ -117,7 +135,7 @@ def test_the_ledger_has_every_claim_with_a_computed_verdict():
 
 def test_claims_of_ablations_a_profile_does_not_run_are_not_testable(monkeypatch):
     monkeypatch.setattr(ab, "ablation_names", lambda profile=None: ab.REQUIRED)
-    records = {r.id: r for r in nav.claims("smoke")}
+    records = {r.id: r for r in ledger.claims("smoke")}
     for claim in ("C7", "C9", "C13", "C15"):
         assert records[claim].verdict is Verdict.NOT_TESTABLE and "not run" in records[claim].measured
     assert records["C8"].verdict is not Verdict.NOT_TESTABLE  # the reward-form ablation is always run
@@ -125,16 +143,31 @@ def test_claims_of_ablations_a_profile_does_not_run_are_not_testable(monkeypatch
 
 def _evaluation(outcomes, linear, turn):
     n = len(outcomes)
-    return nav.Evaluation(np.array(outcomes), np.full(n, 500), np.zeros(n), np.ones(n), np.full(n, np.nan),
-                          np.ones(n), np.ones(n), np.zeros(n, bool), np.zeros(n, bool), np.array(linear, float),
-                          np.array(turn, float))
+    return nav.Evaluation(
+        np.array(outcomes),
+        np.full(n, 500),
+        np.zeros(n),
+        np.ones(n),
+        np.full(n, np.nan),
+        np.ones(n),
+        np.ones(n),
+        np.zeros(n, bool),
+        np.zeros(n, bool),
+        np.array(linear, float),
+        np.array(turn, float),
+    )
 
 
 def test_timeout_kinds_name_how_each_time_out_happened():
-    evals = [_evaluation(["timeout", "timeout", "goal"], [0.01, 0.3, 0.01], [0.9, 0.95, 0.0]),
-             _evaluation(["timeout", "collision"], [0.5, 0.9], [0.1, 0.99])]
-    # time-outs only: (0.01, 0.9) stayed in place (the linear rule first), (0.3, 0.95) circled, (0.5, 0.1) wandered
-    assert nav.timeout_kinds(evals) == pytest.approx({"stayed in place": 1 / 3, "circled": 1 / 3, "wandered": 1 / 3})
+    evals = [
+        _evaluation(["timeout", "timeout", "goal"], [0.01, 0.3, 0.01], [0.9, 0.95, 0.0]),
+        _evaluation(["timeout", "collision"], [0.5, 0.9], [0.1, 0.99]),
+    ]
+    # time-outs only: (0.01, 0.9) stayed in place (the linear rule first), (0.3, 0.95) circled, (0.5, 0.1)
+    # wandered
+    assert nav.timeout_kinds(evals) == pytest.approx(
+        {"stayed in place": 1 / 3, "circled": 1 / 3, "wandered": 1 / 3}
+    )
     assert all(np.isnan(v) for v in nav.timeout_kinds([_evaluation(["goal"], [0.5], [0.1])]).values())
 
 
@@ -151,7 +184,9 @@ def test_evaluation_records_the_mean_commands_of_each_episode():
 def test_the_discrete_action_grid_is_five_turn_rates_by_three_speeds():
     grid = discrete_action_grid()
     assert grid.shape == (15, 2) and grid.dtype == np.float32
-    np.testing.assert_array_equal(grid[7], np.float32([0.6, 0.0]))  # action 7: the middle speed, straight ahead
+    np.testing.assert_array_equal(
+        grid[7], np.float32([0.6, 0.0])
+    )  # action 7: the middle speed, straight ahead
     np.testing.assert_array_equal(grid[:5, 1], [-1.0, -0.5, 0.0, 0.5, 1.0])
     with pytest.raises(ValueError, match="linear levels"):
         discrete_action_grid(linear=(0.5, 1.5))
@@ -172,18 +207,20 @@ def test_discrete_actions_execute_their_grid_row():
 
 
 def test_c14_weighs_goals_and_path_length_and_ignores_paths_without_goals():
-    assert nav.c14_verdict((0.6, 0.4, 1.2, 1.5)) is Verdict.CONFIRMED
-    assert nav.c14_verdict((0.6, 0.4, 1.6, 1.5)) is Verdict.PARTLY
-    assert nav.c14_verdict((0.2, 0.4, 1.6, 1.5)) is Verdict.REFUTED
-    assert nav.c14_verdict((0.3, 0.0, 1.2, np.nan)) is Verdict.CONFIRMED
-    assert nav.c14_verdict((0.0, 0.0, np.nan, np.nan)) is Verdict.NOT_TESTABLE
+    assert ledger.c14_verdict((0.6, 0.4, 1.2, 1.5)) is Verdict.CONFIRMED
+    assert ledger.c14_verdict((0.6, 0.4, 1.6, 1.5)) is Verdict.PARTLY
+    assert ledger.c14_verdict((0.2, 0.4, 1.6, 1.5)) is Verdict.REFUTED
+    assert ledger.c14_verdict((0.3, 0.0, 1.2, np.nan)) is Verdict.CONFIRMED
+    assert ledger.c14_verdict((0.0, 0.0, np.nan, np.nan)) is Verdict.NOT_TESTABLE
 
 
 def test_the_discrete_dqn_mirrors_the_main_laser_run_and_is_scored_on_the_ablations_episodes():
     base = ab.ablation_config("baseline", "smoke")
     config, seed = nd.jobs("smoke")[0]
     assert config.env == base.env and seed == ab.ablation_seeds("smoke")[0]
-    assert config.dqn.total_steps == base.agent.total_steps and config.dqn.hidden == (base.agent.net.width,) * 2
+    assert (
+        config.dqn.total_steps == base.agent.total_steps and config.dqn.hidden == (base.agent.net.width,) * 2
+    )
     assert config.dqn.target_network == "hard" and config.dqn.gamma == base.agent.gamma
     run = nd.discrete_runs("smoke")[0]
     assert len(run.e0.outcome) == config.eval_episodes == ab.budget("navigation", "smoke")["sweep_episodes"]
@@ -195,9 +232,12 @@ def test_success_claims_of_one_seed_are_decided_only_by_disjoint_intervals():
     def evals(goals: int, n: int = 100) -> list:
         return [_evaluation(["goal"] * goals + ["timeout"] * (n - goals), [0.5] * n, [0.1] * n)]
 
-    three, none, quarter = (nav.success_interval(evals(k)) for k in (3, 0, 23))
-    assert nav.separated_verdict((three, none)) is Verdict.NOT_TESTABLE  # 3% (1-8%) vs 0% (0-4%)
-    assert "cannot tell" in nav.separated_text((three, none))
-    assert nav.separated_verdict((quarter, three)) is Verdict.CONFIRMED
-    assert nav.separated_verdict((three, quarter)) is Verdict.REFUTED
-    assert nav.separated_text((quarter, three)) == "23% (16%-32%) vs 3% (1%-8%); the 95% intervals are disjoint"
+    three, none, quarter = (ledger.success_interval(evals(k)) for k in (3, 0, 23))
+    assert ledger.separated_verdict((three, none)) is Verdict.NOT_TESTABLE  # 3% (1-8%) vs 0% (0-4%)
+    assert "cannot tell" in ledger.separated_text((three, none))
+    assert ledger.separated_verdict((quarter, three)) is Verdict.CONFIRMED
+    assert ledger.separated_verdict((three, quarter)) is Verdict.REFUTED
+    assert (
+        ledger.separated_text((quarter, three))
+        == "23% (16%-32%) vs 3% (1%-8%); the 95% intervals are disjoint"
+    )

@@ -13,15 +13,22 @@ import numpy as np
 import pytest
 import torch
 
-from thesis_lib import plotting_navigation_world as plots
-from thesis_lib import registry
-from thesis_lib.algorithms.ddpg import Actor, Critic, NetConfig, NoiseConfig, parameter_counts
-from thesis_lib.envs.navigation import NavConfig, nav_reward
-from thesis_lib.experiments import navigation_world as world
-from thesis_lib.profiles import budget
+from thesis_lib import book
+from thesis_lib.core import registry
+from thesis_lib.core.profiles import budget
+from thesis_lib.navigation import plots_world as plots
+from thesis_lib.navigation import world
+from thesis_lib.navigation.ddpg import Actor, Critic, NetConfig, NoiseConfig, parameter_counts
+from thesis_lib.navigation.env import NavConfig, nav_reward
 
-IDS = ("navigation/fig-5.1", "navigation/fig-5.2", "navigation/reward", "navigation/fig-5.3",
-       "navigation/fig-5.4", "navigation/table-5.1")
+IDS = (
+    "navigation/fig-5.1",
+    "navigation/fig-5.2",
+    "navigation/reward",
+    "navigation/fig-5.3",
+    "navigation/fig-5.4",
+    "navigation/table-5.1",
+)
 
 
 @pytest.fixture(autouse=True)
@@ -31,8 +38,8 @@ def _one_thread():
 
 @pytest.mark.parametrize("id", IDS)
 def test_every_figure_runs_under_smoke_and_plots(id):
-    spec = registry.FIGURES[id]
-    assert spec.notebook in (world.NOTEBOOK_ENV, world.NOTEBOOK_AGENT)
+    spec = book.figure(id)
+    assert book.declared(id).notebook in (world.NOTEBOOK_ENV, world.NOTEBOOK_AGENT)
     data = spec.compute("smoke")
     registry.to_jsonable(data)  # plain data: the command line can write it as JSON
     fig = spec.plot(data)
@@ -124,7 +131,9 @@ def test_noise_samples_follow_the_two_readings():
         np.testing.assert_allclose(diff[inside], np.broadcast_to(eps * a, diff.shape)[inside], atol=1e-12)
         assert inside.mean() > 0.9
         # the template pulls omega towards mu = 0: its mean is (1 - eps) a_omega, within 4 standard errors
-        assert abs(data.template[k, :, 1].mean() - (1 - eps) * a[1]) < 4 * 0.2 * eps / math.sqrt(world.NOISE_STEPS)
+        assert abs(data.template[k, :, 1].mean() - (1 - eps) * a[1]) < 4 * 0.2 * eps / math.sqrt(
+            world.NOISE_STEPS
+        )
     assert data.eps_episode[0] == 1.0 and data.eps_episode[1] == pytest.approx(0.995)
     assert data.episodes_to["0.1"] == math.ceil(math.log(0.1) / math.log(0.995))
     linear = next(v for k, v in data.eps_by_step.items() if k.startswith("linear_step"))
@@ -137,12 +146,20 @@ def test_hyperparameters_carry_the_profiles_values_and_provenance():
     env = {r.name: r for r in rows if r.group == "environment"}
     b = budget("navigation", "smoke")
     assert agent["net.width"].value == f"{b['width']:,}" and agent["net.width"].default == "512"
-    assert agent["net.width"].provenance.startswith("REC: smoke profile") and "THESIS" in agent["net.width"].provenance
+    assert (
+        agent["net.width"].provenance.startswith("REC: smoke profile")
+        and "THESIS" in agent["net.width"].provenance
+    )
     assert agent["batch_size"].value == f"{b['batch_size']:,}"
     assert agent["total_steps"].value == f"{b['train_steps']:,}"
-    assert agent["noise.theta"].provenance == "THESIS" and agent["gamma"].provenance == "EXT"
+    assert agent["noise.theta"].provenance == "THESIS Table 5.1" and agent["gamma"].provenance.startswith(
+        "EXT"
+    )
     assert agent["noise.mode"].provenance.startswith("AMBIG A4")
-    assert env["arena_size"].provenance.startswith("THESIS") and env["reward_form"].provenance.startswith("AMBIG")
+    assert agent["noise.mu"].value == "(0.5, 0)" and agent["net.norm"].description.startswith("normalisation")
+    assert env["arena_size"].provenance.startswith("THESIS") and env["reward_form"].provenance.startswith(
+        "AMBIG"
+    )
     assert env["reset_mode"].value == "thesis"
     assert all(r.provenance.split(":")[0].split()[0] in {"THESIS", "AMBIG", "EXT", "REC"} for r in rows)
     assert all(r.description for r in rows)
@@ -155,7 +172,7 @@ def test_env_speed_and_random_episode():
     speed = world.env_speed("smoke")
     assert speed.dynamics == ("kinematic", "dynamic") and speed.steps == 1_000
     assert np.all(speed.steps_per_s > 0) and np.all(speed.episodes >= 0)
-    episode = world.random_episode(seed=3, steps=5, size=64)
+    episode = plots.random_episode(seed=3, steps=5, size=64)
     assert len(episode.frames) == len(episode.actions) + 1 <= 6
     assert episode.frames[0].shape == (64, 64, 3) and episode.frames[0].dtype == np.uint8
     html = plots.animation_html(episode.frames[:2])

@@ -1,13 +1,10 @@
 """Every notebook of the book's table of contents executes without error under the smoke profile."""
 
-from pathlib import Path
-
 import jupytext
 import pytest
 import yaml
-from nbclient import NotebookClient
-
 from conftest import ROOT
+from nbclient import NotebookClient
 
 
 def toc_files(node) -> list[str]:
@@ -39,8 +36,9 @@ def test_toc_entries_exist_and_every_notebook_is_listed():
 def test_notebook_executes(entry):
     path = ROOT / f"{entry}.md"
     notebook = jupytext.read(path)
-    client = NotebookClient(notebook, timeout=900, kernel_name="python3",
-                            resources={"metadata": {"path": str(path.parent)}})
+    client = NotebookClient(
+        notebook, timeout=900, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
+    )
     client.execute()  # raises CellExecutionError on the first failing cell
     outputs = [o for cell in notebook.cells if cell.cell_type == "code" for o in cell.get("outputs", [])]
     assert any("image/png" in o.get("data", {}) for o in outputs), "a notebook should draw a figure"

@@ -1,6 +1,6 @@
 import pytest
 
-from thesis_lib import profiles
+from thesis_lib.core import profiles
 
 
 def test_default_is_book(monkeypatch):

@@ -13,13 +13,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from thesis_lib import plotting_pvf
-from thesis_lib.envs.gridworld import random_walk, three_rooms
-from thesis_lib.experiments import pvf, pvf_ablation
-from thesis_lib.experiments.pvf import EXPERIMENTS, TargetRun
-from thesis_lib.profiles import budget
-from thesis_lib.representations import graphs
-from thesis_lib.representations.pvf import extract_pvfs, pvfs_from_graph
+from thesis_lib.core.profiles import budget
+from thesis_lib.pvf import ablation as pvf_ablation
+from thesis_lib.pvf import experiments as pvf
+from thesis_lib.pvf import graphs
+from thesis_lib.pvf import plots as plotting_pvf
+from thesis_lib.pvf.basis import extract_pvfs, pvfs_from_graph
+from thesis_lib.pvf.domain import random_walk, three_rooms
+from thesis_lib.pvf.experiments import EXPERIMENTS, TargetRun
 
 SEED = 11
 
@@ -48,8 +49,10 @@ def test_chung_and_sum_differ_from_the_literal_variant(small):
     assert set(ablation.targets) == {"L", "Chung", "Sum"}
     for other in ("Chung", "Sum"):
         assert not np.allclose(ablation.eigenvalues[other], ablation.eigenvalues["L"])
-    assert any(not np.array_equal(c.curve, l.curve) or not np.array_equal(c.values, l.values)
-               for c, l in zip(ablation.targets["Chung"], ablation.targets["L"]))
+    assert any(
+        not np.array_equal(c.curve, l.curve) or not np.array_equal(c.values, l.values)
+        for c, l in zip(ablation.targets["Chung"], ablation.targets["L"])
+    )
 
 
 def test_variant_configs():
@@ -85,7 +88,9 @@ def test_jobs_cover_the_grid_and_the_literal_horizon_only_for_tilt_experiments()
     for id in ids:
         n = sum(1 for j, _ in jobs if j.experiment.id == id)
         assert n == len(seeds) * (4 if id.startswith("tilt-") else 2), id
-    assert all(j.experiment == pvf.experiment(j.experiment.id, "smoke") for j, _ in jobs)  # the profile's samples
+    assert all(
+        j.experiment == pvf.experiment(j.experiment.id, "smoke") for j, _ in jobs
+    )  # the profile's samples
     for profile in ("book", "thesis"):  # the first seeds of the Part, as many as the profile says
         n = budget("pvf", profile)["ablation_seeds"]
         assert pvf_ablation.ablation_seeds(profile) == pvf.seeds(profile)[:n] and len(pvf.seeds(profile)) >= n
@@ -96,14 +101,25 @@ def test_pvfs_from_graph_equals_extract_pvfs():
     exp = dataclasses.replace(EXPERIMENTS["goal-domain"], episodes=20)
     source = three_rooms(exp.source)
     samples = random_walk(source, exp.episodes, exp.steps, 3)
-    task = dict(n_states=source.n_states, n_actions=source.n_actions, s=samples.s, a=samples.a,
-                s_next=samples.s_next, r=samples.r, goal=source.goal_state, cells=source.cells)
+    task = dict(
+        n_states=source.n_states,
+        n_actions=source.n_actions,
+        s=samples.s,
+        a=samples.a,
+        s_next=samples.s_next,
+        r=samples.r,
+        goal=source.goal_state,
+        cells=source.cells,
+    )
     # state nodes keep it fast (330 nodes) and take the block-basis path; Chung's directed operator
-    config = dataclasses.replace(exp.pvf, k=4, graph=dataclasses.replace(exp.pvf.graph, nodes="state",
-                                                                          symmetrize="none"))
+    config = dataclasses.replace(
+        exp.pvf, k=4, graph=dataclasses.replace(exp.pvf.graph, nodes="state", symmetrize="none")
+    )
     whole = extract_pvfs(config, **task)
     parts = pvfs_from_graph(graphs.build_graph(config.graph, **task), config, source.n_actions)
-    assert np.array_equal(whole.features, parts.features) and np.array_equal(whole.eigenvalues, parts.eigenvalues)
+    assert np.array_equal(whole.features, parts.features) and np.array_equal(
+        whole.eigenvalues, parts.eigenvalues
+    )
 
 
 # --- the claim matrix, on synthetic runs ---------------------------------------------------------
@@ -111,8 +127,17 @@ def test_pvfs_from_graph_equals_extract_pvfs():
 
 def _target(goal, final: float, converged: bool) -> TargetRun:
     curve = np.full(16, final)
-    return TargetRun(goal=goal, curve=curve, converged_at=5 if converged else 0, cycle=0, values=np.zeros(3),
-                     previous=np.zeros(3), optimum=0.1, discounted_return=0.0, n_samples=1)
+    return TargetRun(
+        goal=goal,
+        curve=curve,
+        converged_at=5 if converged else 0,
+        cycle=0,
+        values=np.zeros(3),
+        previous=np.zeros(3),
+        optimum=0.1,
+        discounted_return=0.0,
+        n_samples=1,
+    )
 
 
 def _fake_runs(job, profile=None):
@@ -121,10 +146,17 @@ def _fake_runs(job, profile=None):
     levels = {"L": 0.095, "Chung": 0.02, "Sum": 0.05}
     factor = 0.5 if job.literal_horizon else 1.0
     conv = job.goal_in_model == "ordinary"
-    return [pvf_ablation.AblationRun(1, {}, {name: tuple(_target(t.goal, level * factor, conv)
-                                                        for t in job.experiment.targets)
-                                             for name, level in levels.items()})
-            for _ in pvf_ablation.ablation_seeds(profile)]
+    return [
+        pvf_ablation.AblationRun(
+            1,
+            {},
+            {
+                name: tuple(_target(t.goal, level * factor, conv) for t in job.experiment.targets)
+                for name, level in levels.items()
+            },
+        )
+        for _ in pvf_ablation.ablation_seeds(profile)
+    ]
 
 
 def _fake_headline(id, profile=None):
@@ -134,8 +166,9 @@ def _fake_headline(id, profile=None):
 STAND_IN = {
     "C9": lambda get: bool(get("gamma-0.10", 0).ratio.mean() >= 0.9),
     "C5": lambda get: bool(get("sa-domain", 0).final.mean() > get("distance", 0).final.mean()),
-    "C19": lambda get: bool(get("tilt-towards", 0).converged.mean() >= 0.5
-                            and get("tilt-towards", 0).ratio.mean() >= 0.9),
+    "C19": lambda get: bool(
+        get("tilt-towards", 0).converged.mean() >= 0.5 and get("tilt-towards", 0).ratio.mean() >= 0.9
+    ),
     "C16": lambda get: bool(np.mean([get("goal-domain-1n", t).ratio.mean() for t in range(9)]) < 0.5),
 }
 
@@ -148,7 +181,9 @@ def test_claim_matrix_assembles_outcomes_per_variant(monkeypatch):
     assert m.variants[0] == m.headline == "L/ordinary/150" and len(m.variants) == 12
     col = {v: j for j, v in enumerate(m.variants)}
     row = {c: i for i, c in enumerate(m.claims)}
-    assert m.holds[row["C9"], col["L/ordinary/150"]] == 1 and m.holds[row["C9"], col["Chung/ordinary/150"]] == 0
+    assert (
+        m.holds[row["C9"], col["L/ordinary/150"]] == 1 and m.holds[row["C9"], col["Chung/ordinary/150"]] == 0
+    )
     assert np.isnan(m.holds[row["C9"], col["L/ordinary/literal"]])  # no tilt-* experiment in C9
     assert m.holds[row["C19"], col["L/ordinary/150"]] == 1
     assert m.holds[row["C19"], col["L/ordinary/literal"]] == 0  # halved performance
@@ -175,35 +210,60 @@ def test_claim_matrix_runs_the_ledgers_predicates(monkeypatch):
     if not hasattr(pvf, "claim_predicates"):
         pytest.skip("the ledger's predicates are not in experiments/pvf.py yet")
     monkeypatch.setattr(pvf_ablation, "ablation_runs", _fake_runs)
-    monkeypatch.setattr(pvf_ablation, "_headline_runs",
-                        lambda id, profile=None: [pvf.TransferRun(np.zeros(1), np.zeros((1, 1)), 1,
-                                                                  tuple(_target(t.goal, 0.01, False)
-                                                                        for t in EXPERIMENTS[id].targets))])
+    monkeypatch.setattr(
+        pvf_ablation,
+        "_headline_runs",
+        lambda id, profile=None: [
+            pvf.TransferRun(
+                np.zeros(1),
+                np.zeros((1, 1)),
+                1,
+                tuple(_target(t.goal, 0.01, False) for t in EXPERIMENTS[id].targets),
+            )
+        ],
+    )
     m = pvf_ablation.claim_matrix("smoke")
     assert m.claims == list(pvf_ablation.CLAIMS)
     assert set(np.unique(m.holds[~np.isnan(m.holds)])) <= {0.0, 1.0}
-    assert all(p for i, c in enumerate(m.claims) for j, p in enumerate(m.parts[i]) if not np.isnan(m.holds[i, j]))
+    assert all(
+        p for i, c in enumerate(m.claims) for j, p in enumerate(m.parts[i]) if not np.isnan(m.holds[i, j])
+    )
 
 
 def _runs_one_seed_low(job, profile=None):
     """Synthetic ablation runs whose first seed alone is poor under L (0.02 against 0.1 for the others)."""
     levels = lambda k: {"L": 0.02 if k == 0 else 0.1, "Chung": 0.02, "Sum": 0.1}  # noqa: E731
-    return [pvf_ablation.AblationRun(1, {}, {name: tuple(_target(t.goal, level, True)
-                                                        for t in job.experiment.targets)
-                                             for name, level in levels(k).items()})
-            for k, _ in enumerate(pvf_ablation.ablation_seeds(profile))]
+    return [
+        pvf_ablation.AblationRun(
+            1,
+            {},
+            {
+                name: tuple(_target(t.goal, level, True) for t in job.experiment.targets)
+                for name, level in levels(k).items()
+            },
+        )
+        for k, _ in enumerate(pvf_ablation.ablation_seeds(profile))
+    ]
 
 
 def test_seed_check_compares_with_every_seed_and_leaves_one_out(monkeypatch):
     monkeypatch.setattr(pvf_ablation, "ablation_runs", _runs_one_seed_low)
-    monkeypatch.setattr(pvf, "runs", lambda id, profile=None: [
-        pvf.TransferRun(np.zeros(1), np.zeros((1, 1)), 1, (_target((11, 30), 0.1, True),))
-        for _ in pvf.seeds(profile)])
+    monkeypatch.setattr(
+        pvf,
+        "runs",
+        lambda id, profile=None: [
+            pvf.TransferRun(np.zeros(1), np.zeros((1, 1)), 1, (_target((11, 30), 0.1, True),))
+            for _ in pvf.seeds(profile)
+        ],
+    )
     check = pvf_ablation.seed_check("book", {"C9": STAND_IN["C9"]})
     assert (check.seeds, check.part_seeds) == (5, 10) and check.claims == ["C9"]
     # the headline variant: mean 0.084 / 0.1 on the five ablation seeds fails, 1.0 on all ten holds
     assert check.holds[0].tolist() == [0.0, 1.0] and check.changed() == ["C9"]
-    assert check.main_ratio[0] == pytest.approx([0.84, 1.0]) and check.main_converged[0].tolist() == [1.0, 1.0]
+    assert check.main_ratio[0] == pytest.approx([0.84, 1.0]) and check.main_converged[0].tolist() == [
+        1.0,
+        1.0,
+    ]
     col = {v: j for j, v in enumerate(check.variants)}
     # leaving out the poor seed (one of five) flips L's verdict; Chung and Sum are the same on every seed
     assert check.kept[0, col["L/ordinary/150"]] == pytest.approx(0.8)
@@ -218,9 +278,8 @@ def test_seed_check_compares_with_every_seed_and_leaves_one_out(monkeypatch):
 
 
 def test_figures_are_registered_for_the_notebook():
-    from thesis_lib import registry
+    from thesis_lib import book
 
-    registry.load()
     for id in ("pvf/ablation", "pvf/ablation-performance", "pvf/ablation-seeds"):
-        assert registry.FIGURES[id].notebook == pvf_ablation.NOTEBOOK
-    assert "thesis_lib.experiments.pvf_ablation" in registry.EXPERIMENT_MODULES
+        assert book.declared(id).notebook == pvf_ablation.NOTEBOOK
+        assert book.figure(id).compute in (pvf_ablation.claim_matrix, pvf_ablation.seed_check)

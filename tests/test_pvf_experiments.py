@@ -9,8 +9,8 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
-from thesis_lib import registry
-from thesis_lib.experiments import pvf
+from thesis_lib import book
+from thesis_lib.pvf import experiments as pvf
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -36,7 +36,9 @@ def test_transfer_uses_fresh_target_samples_and_target_optimum():
     exp = small("goal-policy-0.30")
     run = pvf.transfer_run(exp, 1).targets[0]
     assert run.goal == (8, 27)
-    assert run.optimum == pytest.approx(pvf.optimal_performance(pvf.EXPERIMENTS["goal-policy-0.30"].targets[0]))
+    assert run.optimum == pytest.approx(
+        pvf.optimal_performance(pvf.EXPERIMENTS["goal-policy-0.30"].targets[0])
+    )
     assert not exp.same_task and pvf.EXPERIMENTS["distance"].same_task
 
 
@@ -73,19 +75,18 @@ def test_claim_predicates_follow_the_outcomes():
 
 
 def test_every_figure_is_drawn_in_its_notebook():
-    registry.load()
-    ids = [fid for fid in registry.FIGURES if fid.startswith("pvf/")]
+    ids = [fid for fid in book.figure_ids() if fid.startswith("pvf/")]
     assert {"pvf/fig-6.1", "pvf/fig-6.28", "pvf/fig-6.47", "pvf/fig-3.1"} <= set(ids)
     thesis_results = {f"pvf/fig-6.{n}" for n in [*range(2, 18), *range(21, 36), *range(37, 48)]}
     assert thesis_results <= set(ids), sorted(thesis_results - set(ids))
     for fid in ids:
-        notebook = (ROOT / registry.FIGURES[fid].notebook).read_text()
-        assert f'"{fid}"' in notebook, f"{fid} is not drawn in {registry.FIGURES[fid].notebook}"
+        notebook = (ROOT / book.declared(fid).notebook).read_text()
+        assert f'"{fid}"' in notebook, f"{fid} is not drawn in {book.declared(fid).notebook}"
 
 
 def test_maps_and_values_draw():
     for fid in ("pvf/fig-6.1", "pvf/fig-6.36", "pvf/fig-6.2", "pvf/fig-3.1"):
-        fig = registry.draw(fid)
+        fig = book.draw(fid)
         assert fig.axes
     assert pvf.chain_figure().max_error < 1e-10
 

@@ -8,10 +8,12 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
-from thesis_lib import profiles, registry
-from thesis_lib.envs.gridworld import RoomsConfig, three_rooms
-from thesis_lib.experiments import pvf, pvf_scaling
-from thesis_lib.representations.laplacians import normalized_laplacian
+from thesis_lib import book
+from thesis_lib.core import profiles
+from thesis_lib.pvf import experiments as pvf
+from thesis_lib.pvf import scaling as pvf_scaling
+from thesis_lib.pvf.domain import RoomsConfig, three_rooms
+from thesis_lib.pvf.laplacians import normalized_laplacian
 
 
 def dense_adjacency(config: RoomsConfig) -> np.ndarray:
@@ -21,18 +23,24 @@ def dense_adjacency(config: RoomsConfig) -> np.ndarray:
     return W
 
 
-@pytest.mark.parametrize("config", [
-    RoomsConfig(),  # the thesis's 11 x 30 domain
-    RoomsConfig(n_cols=50, goal=(11, 50)),
-    RoomsConfig(n_rows=7, n_cols=24, room_width=6, door_rows=(2, 7), goal=(1, 1)),
-])
+@pytest.mark.parametrize(
+    "config",
+    [
+        RoomsConfig(),  # the thesis's 11 x 30 domain
+        RoomsConfig(n_cols=50, goal=(11, 50)),
+        RoomsConfig(n_rows=7, n_cols=24, room_width=6, door_rows=(2, 7), goal=(1, 1)),
+    ],
+)
 def test_sparse_grid_graph_equals_the_dense_model(config):
     domain = three_rooms(config)
     np.testing.assert_array_equal(pvf_scaling.grid_blocked(config), domain.blocked)
     W = pvf_scaling.grid_adjacency(config)
     np.testing.assert_array_equal(W.toarray(), dense_adjacency(config))
-    assert W.nnz == 2 * (config.n_rows * (config.n_cols - 1) + (config.n_rows - 1) * config.n_cols
-                         - (config.n_rooms - 1) * (config.n_rows - len(config.door_rows)))
+    assert W.nnz == 2 * (
+        config.n_rows * (config.n_cols - 1)
+        + (config.n_rows - 1) * config.n_cols
+        - (config.n_rooms - 1) * (config.n_rows - len(config.door_rows))
+    )
     L = normalized_laplacian(W)
     np.testing.assert_allclose(L.toarray(), normalized_laplacian(dense_adjacency(config)), atol=1e-15)
 
@@ -41,8 +49,9 @@ def test_scaled_rooms_start_at_the_thesis_grid_and_grow():
     assert pvf_scaling.scaled_rooms(330) == RoomsConfig()
     big = pvf_scaling.scaled_rooms(100_000)
     assert big.n_states >= 100_000 and big.n_rooms == 3 and big.n_rows == big.room_width + 1
-    smaller = RoomsConfig(n_rows=big.n_rows - 1, n_cols=3 * (big.room_width - 1), room_width=big.room_width - 1,
-                          goal=(1, 1))
+    smaller = RoomsConfig(
+        n_rows=big.n_rows - 1, n_cols=3 * (big.room_width - 1), room_width=big.room_width - 1, goal=(1, 1)
+    )
     assert smaller.n_states < 100_000  # the smallest such grid
     jobs = pvf_scaling.scaling_jobs("smoke")
     sizes = [job.config.n_states for job, _ in jobs]
@@ -52,7 +61,9 @@ def test_scaled_rooms_start_at_the_thesis_grid_and_grow():
 
 
 def test_sparse_and_dense_eigensolvers_agree_on_a_small_grid():
-    config = RoomsConfig(n_rows=9, n_cols=24, room_width=8, door_rows=(3,), goal=(9, 24))  # no repeated eigenvalues
+    config = RoomsConfig(
+        n_rows=9, n_cols=24, room_width=8, door_rows=(3,), goal=(9, 24)
+    )  # no repeated eigenvalues
     point = pvf_scaling.scaling_run(pvf_scaling.ScalingJob(config, k=8), 0)
     assert point.n_states == 216 and point.dense_run
     assert point.eigenvalue_diff < 1e-10 and point.subspace_sine < 1e-8
@@ -73,8 +84,14 @@ def test_missed_eigenvalues_are_counted_as_multisets():
 
 
 def test_larger_domain_experiments_keep_the_thesis_settings():
-    assert set(pvf_scaling.LARGER) == {"larger-goal-domain", "larger-goal-policy-0.30", "larger-goal-policy-0.10",
-                                       "larger-tilt-towards", "larger-tilt-against", "larger-tilt-against-0.10"}
+    assert set(pvf_scaling.LARGER) == {
+        "larger-goal-domain",
+        "larger-goal-policy-0.30",
+        "larger-goal-policy-0.10",
+        "larger-tilt-towards",
+        "larger-tilt-against",
+        "larger-tilt-against-0.10",
+    }
     for id, (exp, counterpart, _) in pvf_scaling.LARGER.items():
         base = pvf.EXPERIMENTS[counterpart]
         assert exp.pvf == base.pvf and exp.lspi == base.lspi and exp.steps == base.steps
@@ -100,7 +117,6 @@ def test_a_larger_domain_run_is_deterministic():
 
 
 def test_figures_are_registered_in_this_chapter():
-    registry.load()
     for id in ("pvf/scaling", "pvf/larger-domain"):
-        assert registry.FIGURES[id].notebook == pvf_scaling.NOTEBOOK
-    assert "thesis_lib.experiments.pvf_scaling" in registry.EXPERIMENT_MODULES
+        assert book.declared(id).notebook == pvf_scaling.NOTEBOOK
+    assert book.figure("pvf/scaling").compute is pvf_scaling.scaling

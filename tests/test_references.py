@@ -6,11 +6,13 @@ import json
 import numpy as np
 import pytest
 
-from thesis_lib import cli, references, registry
-from thesis_lib.envs import deeptraffic as dt
-from thesis_lib.experiments import highway, highway_scale
-from thesis_lib.experiments import navigation as nav
-from thesis_lib.experiments import navigation_ablation as ab
+from thesis_lib import book, cli
+from thesis_lib.core import references, registry
+from thesis_lib.highway import deeptraffic as dt
+from thesis_lib.highway import experiments as highway
+from thesis_lib.highway import scale as highway_scale
+from thesis_lib.navigation import ablation as ab
+from thesis_lib.navigation import experiments as nav
 
 
 @dataclasses.dataclass(frozen=True)
@@ -23,15 +25,27 @@ class _Config:
 def toy(monkeypatch, tmp_path):
     """A stored run ``toy`` registered for the test, whose configuration the test can change."""
     current = {"config": _Config()}
-    monkeypatch.setitem(references.STORED, "toy", references.StoredSpec(
-        "toy", "notebooks/none.md", lambda: {"curve": np.array([1.5, np.nan]), "n": np.int64(4)},
-        lambda: current["config"]))
+    monkeypatch.setitem(
+        references.STORED,
+        "toy",
+        references.StoredSpec(
+            "toy",
+            "notebooks/none.md",
+            lambda: {"curve": np.array([1.5, np.nan]), "n": np.int64(4)},
+            lambda: current["config"],
+            tmp_path,
+        ),
+    )
     return current, tmp_path
 
 
 def test_stored_data_is_json_with_nan_as_null():
     value = {"config": _Config(), "x": np.arange(3), "y": (np.float32(0.5), float("nan"))}
-    assert registry.to_jsonable(value) == {"config": {"size": 3, "sizes": [1, 2]}, "x": [0, 1, 2], "y": [0.5, None]}
+    assert registry.to_jsonable(value) == {
+        "config": {"size": 3, "sizes": [1, 2]},
+        "x": [0, 1, 2],
+        "y": [0.5, None],
+    }
     json.dumps(registry.to_jsonable(value), allow_nan=False)
 
 
@@ -67,8 +81,11 @@ def test_the_command_line_lists_stored_runs_and_refuses_an_unknown_one(capsys):
 
 
 def test_every_stored_run_matches_the_configuration_the_library_runs_now():
-    registry.load()
-    assert set(references.STORED) >= {highway_scale.REFERENCE, highway_scale.SEEDS_REFERENCE, ab.STORED_ABLATIONS}
+    assert (
+        set(references.STORED)
+        == set(book.stored_runs())
+        == {highway_scale.REFERENCE, highway_scale.SEEDS_REFERENCE, ab.STORED_ABLATIONS}
+    )
     for name in references.STORED:
         run = references.load(name)  # raises StaleReference otherwise
         assert run.provenance["wall_time_s"] > 0
@@ -80,15 +97,29 @@ def test_the_stored_thesis_scale_run_has_its_protocol_sizes_and_repeats_its_batc
     assert len(run.array("batch_r", "mean")) == len(run.array("batch_e", "mean")) == config.fqi_iterations
     assert run.array("seed_means").shape == (5, len(highway.seed_checkpoints(config)))
     # the same seed gives the same batch R today: the simulator and its seeding have not moved
-    batch = highway.collect_batch(dt.fixed_policy("random", seed=highway.BASE_SEED), config.env,
-                                  config.batch_transitions, highway.BASE_SEED)
+    batch = highway.collect_batch(
+        dt.fixed_policy("random", seed=highway.BASE_SEED),
+        config.env,
+        config.batch_transitions,
+        highway.BASE_SEED,
+    )
     assert float(batch.rewards.mean()) == run.data["rewards_r_mean"]
 
 
 def test_stored_evaluations_come_back_as_the_arrays_they_were():
-    live = nav.Evaluation(np.array(["goal", "timeout"]), np.array([12, 500]), np.array([90.5, -3.0]),
-                          np.array([4.0, 6.0]), np.array([1.2, np.nan]), np.array([0.4, 0.9]), np.array([1.0, 1.5]),
-                          np.array([False, True]), np.array([False, True]), np.array([0.5, 0.1]), np.array([0.2, 0.3]))
+    live = nav.Evaluation(
+        np.array(["goal", "timeout"]),
+        np.array([12, 500]),
+        np.array([90.5, -3.0]),
+        np.array([4.0, 6.0]),
+        np.array([1.2, np.nan]),
+        np.array([0.4, 0.9]),
+        np.array([1.0, 1.5]),
+        np.array([False, True]),
+        np.array([False, True]),
+        np.array([0.5, 0.1]),
+        np.array([0.2, 0.3]),
+    )
     stored = json.loads(json.dumps(registry.to_jsonable(dataclasses.asdict(live))))
     back = nav.Evaluation(**{k: ab._restored(v) for k, v in stored.items()})
     for field in dataclasses.fields(nav.Evaluation):
@@ -100,10 +131,15 @@ def test_stored_evaluations_come_back_as_the_arrays_they_were():
 
 def test_the_book_profile_reads_the_ablations_it_does_not_train_from_the_stored_run(monkeypatch):
     trained = ab._trained
-    monkeypatch.setattr(ab, "_trained", lambda profile, names: trained("smoke", names))  # no book-size training
+    monkeypatch.setattr(
+        ab, "_trained", lambda profile, names: trained("smoke", names)
+    )  # no book-size training
     results = ab.ablations("book")
-    assert results.stored == ab.stored_names() == ("no shaping", "contact termination", "fixed layout",
-                                                   "no normalisation", "wider networks")
+    assert (
+        results.stored
+        == ab.stored_names()
+        == ("no shaping", "contact termination", "fixed layout", "no normalisation", "wider networks")
+    )
     assert results.names == [*ab.REQUIRED, *ab.stored_names()]
     assert ("contact termination", "E1") in results.evals and "stored run" in results.provenance
     episodes = {len(e.outcome) for name in ab.stored_names() for e in results.evals[(name, "E0")]}
@@ -115,6 +151,8 @@ def test_the_stored_seeds_run_the_whole_experiment_at_the_book_protocol():
     config = highway.protocol("book")
     assert run.config["seeds"] == highway_scale.extra_seeds()
     for batch in ("batch_r", "batch_e"):
-        assert [len(c["mean"]) for c in run.data[batch]] == [config.fqi_iterations] * highway_scale.EXTRA_SEEDS
+        assert [len(c["mean"]) for c in run.data[batch]] == [
+            config.fqi_iterations
+        ] * highway_scale.EXTRA_SEEDS
     spread = highway_scale.seed_spread("smoke")  # another protocol: the stored seeds are not drawn
     assert spread.seeds == [highway.BASE_SEED] and spread.stored == [False] and not spread.provenance

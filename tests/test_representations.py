@@ -11,10 +11,11 @@ import scipy.linalg
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from thesis_lib.algorithms import tabular
-from thesis_lib.representations import graphs, laplacians, pvf
-from thesis_lib.representations.graphs import GraphConfig
-from thesis_lib.representations.pvf import PVFConfig
+from thesis_lib.pvf import basis as pvf
+from thesis_lib.pvf import graphs, laplacians
+from thesis_lib.pvf.basis import PVFConfig
+from thesis_lib.pvf.graphs import GraphConfig
+from thesis_lib.rl import tabular
 
 # --- fixtures -------------------------------------------------------------------------------------------
 
@@ -69,7 +70,9 @@ def random_model(rng, S, A, branching=3):
     T = np.zeros((S, A, S))
     for s in range(S):
         for a in range(A):
-            T[s, a, rng.choice(S, size=min(branching, S), replace=False)] = rng.dirichlet(np.ones(min(branching, S)))
+            T[s, a, rng.choice(S, size=min(branching, S), replace=False)] = rng.dirichlet(
+                np.ones(min(branching, S))
+            )
     return T
 
 
@@ -121,7 +124,11 @@ def test_sparse_and_dense_laplacians_agree():
     W[3, :] = W[:, 3] = 0.0
     Ws = sp.csr_matrix(W)
     assert np.allclose(laplacians.degrees(Ws), laplacians.degrees(W))
-    for f in (laplacians.combinatorial_laplacian, laplacians.normalized_laplacian, laplacians.random_walk_matrix):
+    for f in (
+        laplacians.combinatorial_laplacian,
+        laplacians.normalized_laplacian,
+        laplacians.random_walk_matrix,
+    ):
         out = f(Ws)
         assert sp.issparse(out)
         assert np.allclose(out.toarray(), f(W), atol=1e-15)
@@ -168,7 +175,9 @@ def test_facts_3_4_5_bounds_for_connected_non_complete_graphs():
 def test_fact_6_zero_eigenvalues_count_the_components():
     rng = np.random.default_rng(4)
     for n_components in (1, 2, 4):
-        W = block_diagonal(*[random_graph(rng, int(rng.integers(3, 8)), weighted=True) for _ in range(n_components)])
+        W = block_diagonal(
+            *[random_graph(rng, int(rng.integers(3, 8)), weighted=True) for _ in range(n_components)]
+        )
         W = W[np.ix_(perm := rng.permutation(len(W)), perm)]  # hide the block structure
         assert connected_components(W, directed=False)[0] == n_components
         lam = spectrum(W)
@@ -221,8 +230,10 @@ def test_sparse_and_dense_solvers_match_numpy_on_a_grid():
         assert np.allclose(values, ref_values[:k], atol=1e-10)
         assert np.allclose(vectors.T @ vectors, np.eye(k), atol=1e-10)
         assert np.allclose(vectors @ vectors.T, ref_vectors[:, :k] @ ref_vectors[:, :k].T, atol=1e-8)
-        simple = np.flatnonzero((np.diff(ref_values[: k + 1], prepend=-1.0)[:k] > 1e-6)
-                                & (np.diff(ref_values[: k + 1])[:k] > 1e-6))
+        simple = np.flatnonzero(
+            (np.diff(ref_values[: k + 1], prepend=-1.0)[:k] > 1e-6)
+            & (np.diff(ref_values[: k + 1])[:k] > 1e-6)
+        )
         for j in simple:
             assert same_up_to_sign(vectors[:, j], ref_vectors[:, j])
     # the largest end, on D^{-1/2} W D^{-1/2}
@@ -245,8 +256,10 @@ def test_sparse_solver_spans_degenerate_eigenspaces():
 def test_path_graph_eigenvectors_are_cosines():
     n = 50
     i = np.arange(n)
-    for L in (laplacians.combinatorial_laplacian(path_graph(n)),
-              laplacians.combinatorial_laplacian(sp.csr_matrix(path_graph(n)))):
+    for L in (
+        laplacians.combinatorial_laplacian(path_graph(n)),
+        laplacians.combinatorial_laplacian(sp.csr_matrix(path_graph(n))),
+    ):
         values, vectors = pvf.smoothest_eigenvectors(L, 5)
         for k in range(5):
             mode = np.cos(np.pi * k * (i + 0.5) / n)
@@ -380,7 +393,9 @@ def test_directed_laplacians_are_symmetric_psd_with_known_null_vectors():
     Lc = laplacians.directed_combinatorial_laplacian(P, psi)
     Psi, root = np.diag(psi), np.diag(np.sqrt(psi))
     assert np.allclose(Lc, Psi - (Psi @ P + P.T @ Psi) / 2, atol=1e-15)  # eq. 3.5
-    assert np.allclose(Ln, np.eye(20) - (root @ P @ np.linalg.inv(root) + np.linalg.inv(root) @ P.T @ root) / 2)
+    assert np.allclose(
+        Ln, np.eye(20) - (root @ P @ np.linalg.inv(root) + np.linalg.inv(root) @ P.T @ root) / 2
+    )
     for L in (Ln, Lc):
         assert np.array_equal(L, L.T)
         assert np.linalg.eigvalsh(L).min() > -1e-12
@@ -435,8 +450,11 @@ def test_averaged_doubling_matches_the_plain_loop():
         got = graphs.multi_step(G, "averaged", horizon=N)
         assert np.allclose(got, expected, atol=1e-13), N
         assert np.allclose(got.sum(axis=1), 1.0, atol=1e-13)
-    assert np.allclose(graphs.multi_step(sp.csr_matrix(G), "averaged", horizon=37).toarray(),
-                       plain_sum(G, np.full(37, 1 / 37)), atol=1e-13)
+    assert np.allclose(
+        graphs.multi_step(sp.csr_matrix(G), "averaged", horizon=37).toarray(),
+        plain_sum(G, np.full(37, 1 / 37)),
+        atol=1e-13,
+    )
 
 
 @pytest.mark.parametrize("gamma", [0.0, 0.5, 0.9, 0.99])
@@ -461,9 +479,12 @@ def test_multi_step_keeps_a_state_action_chain_stochastic_and_rejects_bad_argume
     for kind in graphs.STEP_KINDS:
         out = graphs.multi_step(G, kind, t=4, horizon=20)
         assert np.allclose(out.sum(axis=1), 1.0, atol=1e-13) and out.min() >= -1e-15
-    for kwargs, field in [({"kind": "twice"}, "kind"), ({"kind": "t_step", "t": 0}, "t"),
-                          ({"kind": "averaged", "horizon": 0}, "horizon"),
-                          ({"kind": "discounted", "gamma": 1.0}, "gamma")]:
+    for kwargs, field in [
+        ({"kind": "twice"}, "kind"),
+        ({"kind": "t_step", "t": 0}, "t"),
+        ({"kind": "averaged", "horizon": 0}, "horizon"),
+        ({"kind": "discounted", "gamma": 1.0}, "gamma"),
+    ]:
         with pytest.raises(ValueError, match=field):
             graphs.multi_step(G, **kwargs)
 
@@ -477,7 +498,7 @@ def test_symmetrize_modes():
     assert np.array_equal(graphs.symmetrize(G, "none"), G)
     Ws = graphs.symmetrize(sp.csr_matrix(G), "prod")
     assert sp.issparse(Ws) and np.allclose(Ws.toarray(), W)
-    with pytest.raises(ValueError, match="mode must be one of 'prod', 'sum', 'none'"):
+    with pytest.raises(ValueError, match="mode=.* is not allowed; choose one of 'prod', 'sum', 'none'"):
         graphs.symmetrize(G, "GG'")
 
 
@@ -503,7 +524,9 @@ def test_c23_one_step_prod_symmetrised_sa_graph_is_independent_of_epsilon():
         assert np.allclose(W, c * base_W * A, atol=1e-14)  # base: sum_a' (1/A)^2 = 1/A
         assert np.allclose(L, base_L, atol=1e-12)
         assert not np.allclose(normalized(eps, t=2)[1], normalized(1.0, t=2)[1], atol=1e-6)  # t > 1 sees eps
-        assert not np.allclose(normalized(eps, nodes="state")[1], normalized(1.0, nodes="state")[1], atol=1e-6)
+        assert not np.allclose(
+            normalized(eps, nodes="state")[1], normalized(1.0, nodes="state")[1], atol=1e-6
+        )
 
 
 # --- the estimated model, the policies and the chains (Algs 7, 9-13) --------------------------------
@@ -528,7 +551,7 @@ def test_estimate_model_counts_and_self_loops():
     assert np.array_equal(T_none, T) and np.all(R_none == 0)
     with pytest.raises(ValueError, match="needs the goal"):
         graphs.estimate_model(s, a, s_next, r, 3, 2, goal_in_model="absorbing")
-    with pytest.raises(ValueError, match="goal_in_model must be one of 'ordinary', 'absorbing'"):
+    with pytest.raises(ValueError, match="goal_in_model=.* choose one of 'ordinary', 'absorbing'"):
         graphs.estimate_model(s, a, s_next, r, 3, 2, goal=2, goal_in_model="restart")
     with pytest.raises(ValueError, match="s_next must lie"):
         graphs.estimate_model(s, a, s_next + 1, r, 3, 2)
@@ -564,8 +587,9 @@ def test_optimal_policy_agrees_with_value_iteration_on_a_random_model():
     T_goal[0, :, 0] = 1.0
     terminal = np.zeros(15, bool)
     terminal[0] = True
-    expected = tabular.value_iteration(tabular.FiniteMDP(P=T_goal, R=R_goal, gamma=0.9, terminal=terminal),
-                                       tol=1e-12).policy
+    expected = tabular.value_iteration(
+        tabular.FiniteMDP(P=T_goal, R=R_goal, gamma=0.9, terminal=terminal), tol=1e-12
+    ).policy
     assert np.array_equal(graphs.optimal_policy(T, R, goal=0)[1:], expected[1:])
 
 
@@ -622,42 +646,50 @@ def test_distance_graph_is_alg_6():
     cells = np.array([[1, 1], [1, 2], [3, 4]])
     G = graphs.distance_graph(cells, delta=2.0)
     assert np.allclose(np.diag(G), 1.0) and np.array_equal(G, G.T)
-    assert G[0, 2] == pytest.approx(np.exp(-(np.sqrt(13) / 2) ** 2))
+    assert G[0, 2] == pytest.approx(np.exp(-((np.sqrt(13) / 2) ** 2)))
     assert graphs.distance_graph(cells, metric="manhattan")[0, 2] == pytest.approx(np.exp(-25))
     with pytest.raises(ValueError, match="delta"):
         graphs.distance_graph(cells, delta=0)
-    with pytest.raises(ValueError, match="metric must be one of 'euclidean', 'manhattan'"):
+    with pytest.raises(ValueError, match="metric=.* is not allowed; choose one of 'euclidean', 'manhattan'"):
         graphs.distance_graph(cells, metric="chebyshev")
 
 
 # --- configurations and the whole pipeline -----------------------------------------------------------
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    ({"nodes": "pairs"}, "nodes must be one of 'state', 'state_action'"),
-    ({"graph": "knn"}, "graph must be one of 'distance', 'random_walk', 'model'"),
-    ({"steps": "two"}, "steps must be one of 'one_step', 't_step', 'averaged', 'discounted'"),
-    ({"symmetrize": "max"}, "symmetrize must be one of 'prod', 'sum', 'none'"),
-    ({"goal_in_model": "restart"}, "goal_in_model must be one of 'ordinary', 'absorbing'"),
-    ({"metric": "cosine"}, "metric must be one of 'euclidean', 'manhattan'"),
-    ({"t": 0}, "t must be"), ({"t": 2.5}, "t must be"), ({"horizon": 0}, "horizon must be"),
-    ({"gamma_graph": 1.0}, "gamma_graph must"), ({"epsilon": 0.0}, "epsilon must"),
-    ({"epsilon": 1.1}, "epsilon must"), ({"delta": -1.0}, "delta must"),
-    ({"graph": "distance", "nodes": "state_action", "steps": "one_step"}, "nodes must be 'state'"),
-    ({"graph": "random_walk", "nodes": "state", "epsilon": 0.5}, "epsilon must be 1.0"),
-    ({"graph": "distance", "nodes": "state", "steps": "t_step"}, "steps must be 'one_step'"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"nodes": "pairs"}, "nodes='pairs' is not allowed; choose one of 'state', 'state_action'"),
+        ({"graph": "knn"}, "graph='knn' is not allowed; choose one of 'distance', 'random_walk', 'model'"),
+        ({"steps": "two"}, "steps='two' .* choose one of 'one_step', 't_step', 'averaged', 'discounted'"),
+        ({"symmetrize": "max"}, "symmetrize='max' is not allowed; choose one of 'prod', 'sum', 'none'"),
+        ({"goal_in_model": "restart"}, "goal_in_model='restart' .* choose one of 'ordinary', 'absorbing'"),
+        ({"metric": "cosine"}, "metric='cosine' is not allowed; choose one of 'euclidean', 'manhattan'"),
+        ({"t": 0}, "t=0 must be an integer"),
+        ({"t": 2.5}, "t=2.5 must be an integer"),
+        ({"horizon": 0}, "horizon=0 must be an integer"),
+        ({"gamma_graph": 1.0}, r"gamma_graph=1.0 must be a number in \[0.0, 1.0\)"),
+        ({"gamma_graph": -0.1}, "gamma_graph=-0.1 must be"),
+        ({"epsilon": 0.0}, "epsilon=0.0 must be"),
+        ({"epsilon": 1.1}, "epsilon=1.1 must be"),
+        ({"delta": -1.0}, "delta=-1.0 must be"),
+        ({"graph": "distance", "nodes": "state_action", "steps": "one_step"}, "nodes must be 'state'"),
+        ({"graph": "random_walk", "nodes": "state", "epsilon": 0.5}, "epsilon must be 1.0"),
+        ({"graph": "distance", "nodes": "state", "steps": "t_step"}, "steps must be 'one_step'"),
+    ],
+)
 def test_graph_config_rejects_bad_values(kwargs, field):
     with pytest.raises(ValueError, match=field):
         GraphConfig(**kwargs)
 
 
 def test_pvf_config_rejects_bad_values():
-    with pytest.raises(ValueError, match="operator must be one of"):
+    with pytest.raises(ValueError, match="operator='adjacency' is not allowed; choose one of"):
         PVFConfig(operator="adjacency")
-    with pytest.raises(ValueError, match="k must"):
+    with pytest.raises(ValueError, match="k=0 must"):
         PVFConfig(k=0)
-    with pytest.raises(ValueError, match="eta must"):
+    with pytest.raises(ValueError, match="eta=0.0 must"):
         PVFConfig(eta=0.0)
     with pytest.raises(ValueError, match="symmetric graph"):
         PVFConfig(GraphConfig(symmetrize="none"), operator="normalized")
@@ -671,7 +703,16 @@ def small_task():
     T = random_model(rng, S, A)
     s, a, s_next, r = sample(rng, T, 20_000, goal)
     cells = np.stack(np.divmod(np.arange(S), 4), axis=1) + 1
-    return {"n_states": S, "n_actions": A, "s": s, "a": a, "s_next": s_next, "r": r, "goal": goal, "cells": cells}
+    return {
+        "n_states": S,
+        "n_actions": A,
+        "s": s,
+        "a": a,
+        "s_next": s_next,
+        "r": r,
+        "goal": goal,
+        "cells": cells,
+    }
 
 
 def test_build_graph_composes_the_pieces(small_task):
@@ -683,7 +724,9 @@ def test_build_graph_composes_the_pieces(small_task):
     pi = graphs.epsilon_greedy(graphs.optimal_policy(T_hat, R_hat, task["goal"]), 0.2, A)
     G = graphs.multi_step(graphs.state_action_chain(T_hat, pi), "discounted", horizon=40)
     assert np.allclose(W, G @ G.T, atol=1e-14) and np.array_equal(W, W.T)
-    state = graphs.build_graph(GraphConfig(nodes="state", steps="averaged", epsilon=0.2, symmetrize="sum"), **task)
+    state = graphs.build_graph(
+        GraphConfig(nodes="state", steps="averaged", epsilon=0.2, symmetrize="sum"), **task
+    )
     G = graphs.multi_step(graphs.state_chain(T_hat, pi), "averaged", horizon=150)
     assert np.allclose(state, (G + G.T) / 2, atol=1e-14)
     walk = graphs.build_graph(GraphConfig(nodes="state", graph="random_walk", steps="t_step", t=3), **task)
@@ -695,7 +738,9 @@ def test_build_graph_composes_the_pieces(small_task):
     with pytest.raises(ValueError, match="needs the rewards r and the goal"):
         graphs.build_graph(config, **{**task, "goal": None})
     with pytest.raises(ValueError, match="cells"):
-        graphs.build_graph(GraphConfig(nodes="state", graph="distance", steps="one_step"), **{**task, "cells": None})
+        graphs.build_graph(
+            GraphConfig(nodes="state", graph="distance", steps="one_step"), **{**task, "cells": None}
+        )
 
 
 def test_extract_pvfs_features_and_shapes(small_task):
@@ -708,25 +753,30 @@ def test_extract_pvfs_features_and_shapes(small_task):
     assert np.all(sa.vectors[:, 0] > 0)  # the trivial PVF, kept
     with pytest.raises(ValueError):
         sa.vectors[0, 0] = 1.0  # read-only
-    state = pvf.extract_pvfs(PVFConfig(GraphConfig(nodes="state", graph="random_walk", steps="one_step"), k=4),
-                             **task)
+    state = pvf.extract_pvfs(
+        PVFConfig(GraphConfig(nodes="state", graph="random_walk", steps="one_step"), k=4), **task
+    )
     assert state.vectors.shape == (S, 4) and state.features.shape == (S * A, 4 * A)
     assert np.array_equal(state.features, pvf.block_basis(state.vectors, A))
-    chung = pvf.extract_pvfs(PVFConfig(GraphConfig(epsilon=0.3, symmetrize="none"),
-                                       operator="directed_normalized", k=5), **task)
+    chung = pvf.extract_pvfs(
+        PVFConfig(GraphConfig(epsilon=0.3, symmetrize="none"), operator="directed_normalized", k=5), **task
+    )
     assert np.all(np.diff(chung.eigenvalues) >= 0) and chung.eigenvalues[0] == pytest.approx(0.0, abs=1e-10)
     walk = pvf.extract_pvfs(PVFConfig(GraphConfig(epsilon=0.3), operator="random_walk", k=4), **task)
     assert walk.eigenvalues[0] == pytest.approx(1.0) and np.all(np.diff(walk.eigenvalues) <= 0)
     with pytest.raises(ValueError, match="exceeds the number of graph nodes"):
-        pvf.extract_pvfs(PVFConfig(GraphConfig(nodes="state", graph="random_walk", steps="one_step"), k=S + 1),
-                         **task)
+        pvf.extract_pvfs(
+            PVFConfig(GraphConfig(nodes="state", graph="random_walk", steps="one_step"), k=S + 1), **task
+        )
 
 
 def test_extract_pvfs_is_build_graph_then_pvfs_from_graph(small_task):
     task = small_task
-    configs = [PVFConfig(GraphConfig(epsilon=0.3), k=5),
-               PVFConfig(GraphConfig(epsilon=0.3, symmetrize="none"), operator="directed_normalized", k=5),
-               PVFConfig(GraphConfig(nodes="state", graph="random_walk", steps="one_step"), k=4)]
+    configs = [
+        PVFConfig(GraphConfig(epsilon=0.3), k=5),
+        PVFConfig(GraphConfig(epsilon=0.3, symmetrize="none"), operator="directed_normalized", k=5),
+        PVFConfig(GraphConfig(nodes="state", graph="random_walk", steps="one_step"), k=4),
+    ]
     for config in configs:
         whole = pvf.extract_pvfs(config, **task)
         W = graphs.build_graph(config.graph, **task)
@@ -741,9 +791,13 @@ def test_extract_pvfs_is_build_graph_then_pvfs_from_graph(small_task):
 def test_domain_pvfs_do_not_depend_on_the_goal_unless_it_is_absorbing(small_task):
     task = small_task
     ordinary = [pvf.extract_pvfs(PVFConfig(GraphConfig(), k=6), **{**task, "goal": g}) for g in (0, 11)]
-    assert np.array_equal(ordinary[0].features, ordinary[1].features)  # spec A11, sec. 6.2 "always the same PVFs"
-    absorbing = [pvf.extract_pvfs(PVFConfig(GraphConfig(goal_in_model="absorbing"), k=6), **{**task, "goal": g})
-                 for g in (0, 11)]
+    assert np.array_equal(
+        ordinary[0].features, ordinary[1].features
+    )  # spec A11, sec. 6.2 "always the same PVFs"
+    absorbing = [
+        pvf.extract_pvfs(PVFConfig(GraphConfig(goal_in_model="absorbing"), k=6), **{**task, "goal": g})
+        for g in (0, 11)
+    ]
     assert not np.allclose(absorbing[0].eigenvalues, absorbing[1].eigenvalues)
 
 
@@ -758,4 +812,4 @@ def test_block_basis_is_eq_5_2():
         for a in range(A):
             assert Q[s * A + a] == pytest.approx(phi[s] @ weights[:, a])
             row = features[s * A + a]
-            assert np.array_equal(row[a * k:(a + 1) * k], phi[s]) and np.count_nonzero(row) == k
+            assert np.array_equal(row[a * k : (a + 1) * k], phi[s]) and np.count_nonzero(row) == k

@@ -1,4 +1,4 @@
-"""Lockstep evaluation (thesis_lib.algorithms.rollout): the same episodes as one env played seed by seed."""
+"""Lockstep evaluation (thesis_lib.rl.rollout): the same episodes as one env played seed by seed."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from thesis_lib.algorithms.rollout import run_episodes
-from thesis_lib.envs.navigation import MaplessNavEnv, suite
+from thesis_lib.navigation.env import MaplessNavEnv, suite
+from thesis_lib.rl.rollout import run_episodes
 
 SEEDS = [11, 12, 13, 14, 15, 16, 17]
 
@@ -38,16 +38,21 @@ def test_lockstep_episodes_equal_the_sequential_ones_for_any_number_of_lanes(sui
     expected = sequential(config, SEEDS)
     assert len({outcome for outcome, _, _ in expected}) > 1 or len({s for _, s, _ in expected}) > 1
     for lanes in (1, 3, len(SEEDS)):
-        played = run_episodes(steer_policy, [MaplessNavEnv(config) for _ in range(lanes)], SEEDS,
-                              reset_options={"mode": "full"})
+        played = run_episodes(
+            steer_policy, [MaplessNavEnv(config) for _ in range(lanes)], SEEDS, reset_options={"mode": "full"}
+        )
         assert [e.seed for e in played] == SEEDS
         assert [(e.final_info["outcome"], e.steps, e.total_reward) for e in played] == expected
 
 
 def test_on_step_sees_every_step_of_every_episode():
     counts: dict[int, int] = {}
-    played = run_episodes(steer_policy, [MaplessNavEnv(suite("E0")) for _ in range(2)], SEEDS[:4],
-                          on_step=lambda index, action, reward, info: counts.__setitem__(index, counts.get(index, 0) + 1))
+    played = run_episodes(
+        steer_policy,
+        [MaplessNavEnv(suite("E0")) for _ in range(2)],
+        SEEDS[:4],
+        on_step=lambda index, action, reward, info: counts.__setitem__(index, counts.get(index, 0) + 1),
+    )
     assert counts == {i: e.steps for i, e in enumerate(played)}
     assert all(e.terminated != e.truncated for e in played)
 

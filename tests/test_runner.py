@@ -4,7 +4,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from thesis_lib import runner
+from thesis_lib.core import runner
 
 
 @dataclass(frozen=True)
@@ -70,8 +70,12 @@ def test_dask_cluster_gives_the_same_results_as_the_local_backend(tmp_path):
     config = Config(8, str(tmp_path / "log"))
     jobs = [(config, seed) for seed in range(5)]
     local = runner.run_jobs(noisy_sum, jobs, n_jobs=2, cache=False)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster):
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster),
+    ):
         remote = runner.run_jobs(noisy_sum, jobs, backend="dask", cache=False)
     assert remote == local
 

@@ -10,8 +10,8 @@ import pytest
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrowPatch, FancyBboxPatch
 
-from thesis_lib import plotting_schematics as schematics
-from thesis_lib.runner import PRESENTATION_MODULES
+from thesis_lib.core.runner import is_presentation
+from thesis_lib.navigation import plots_schematics as schematics
 
 
 def _count(fig: Figure, kind: type) -> int:
@@ -31,13 +31,35 @@ def relu(z):
     return np.maximum(z, 0.0)
 
 
-@pytest.mark.parametrize("draw, boxes, words", [
-    (schematics.agent_environment, 2, ["Agent", "Environment", "action", "reward", "state", "$r_{t+1}$"]),
-    (schematics.actor_critic, 3, ["Actor", "Critic", "Environment", "TD error", "reward", "action", "state"]),
-    (schematics.ddpg_dataflow, 8, ["Environment", "Replay buffer", "Actor", "Critic", "Target actor",
-                                   "Target critic", "critic loss", "target", "soft update", "noise",
-                                   "policy gradient", "minibatch"]),
-])
+@pytest.mark.parametrize(
+    "draw, boxes, words",
+    [
+        (schematics.agent_environment, 2, ["Agent", "Environment", "action", "reward", "state", "$r_{t+1}$"]),
+        (
+            schematics.actor_critic,
+            3,
+            ["Actor", "Critic", "Environment", "TD error", "reward", "action", "state"],
+        ),
+        (
+            schematics.ddpg_dataflow,
+            8,
+            [
+                "Environment",
+                "Replay buffer",
+                "Actor",
+                "Critic",
+                "Target actor",
+                "Target critic",
+                "critic loss",
+                "target",
+                "soft update",
+                "noise",
+                "policy gradient",
+                "minibatch",
+            ],
+        ),
+    ],
+)
 def test_block_diagrams_draw_their_blocks_and_signals(draw, boxes, words):
     fig = draw()
     try:
@@ -133,13 +155,16 @@ def test_forward_pass_numbers_are_frozen():
 
 
 @pytest.mark.parametrize("draw", [schematics.network, lambda sizes: schematics.forward_pass(sizes)])
-@pytest.mark.parametrize("sizes, message", [
-    ((3,), "at least 2 layers"),
-    ((), "at least 2 layers"),
-    ((3, 0, 1), "positive integer"),
-    ((3, -2, 1), "positive integer"),
-    ((3, 2.5, 1), "positive integer"),
-])
+@pytest.mark.parametrize(
+    "sizes, message",
+    [
+        ((3,), "at least 2 layers"),
+        ((), "at least 2 layers"),
+        ((3, 0, 1), "positive integer"),
+        ((3, -2, 1), "positive integer"),
+        ((3, 2.5, 1), "positive integer"),
+    ],
+)
 def test_bad_layer_sizes_are_refused(draw, sizes, message):
     with pytest.raises(ValueError, match=message):
         draw(sizes)
@@ -152,4 +177,5 @@ def test_forward_pass_refuses_a_bad_input(x):
 
 
 def test_schematics_cannot_change_a_cached_result():
-    assert "plotting_schematics.py" in PRESENTATION_MODULES
+    assert is_presentation("navigation/plots_schematics.py")
+    assert not is_presentation("navigation/ddpg.py")

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from thesis_lib.seeding import make_rng, spawn_seeds
+from thesis_lib.core.seeding import make_rng, spawn_seeds
 
 
 def test_same_seed_same_stream():
@@ -31,7 +31,7 @@ def test_seed_everything_seeds_python_and_torch():
 
     import torch
 
-    from thesis_lib.seeding import seed_everything
+    from thesis_lib.core.seeding import seed_everything
 
     seed_everything(11)
     first = (random.random(), torch.rand(3))

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from thesis_lib.stats import mean_ci, rate_interval, wilson_interval
+from thesis_lib.core.stats import mean_ci, rate_interval, wilson_interval
 
 
 def test_wilson_interval_matches_scipys_binomial_test():

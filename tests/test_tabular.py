@@ -5,8 +5,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from thesis_lib.algorithms import tabular
-from thesis_lib.envs.gridworld import grid_world
+from thesis_lib.rl import tabular
+from thesis_lib.rl.gridworld import grid_world
 
 seeds = st.integers(min_value=0, max_value=2**32 - 1)
 
@@ -35,8 +35,12 @@ def test_value_iteration_finds_the_hand_optimum():
 
 
 @settings(max_examples=25, deadline=None)
-@given(seed=seeds, n_states=st.integers(2, 15), n_actions=st.integers(1, 4),
-       gamma=st.sampled_from([0.0, 0.5, 0.9, 0.99]))
+@given(
+    seed=seeds,
+    n_states=st.integers(2, 15),
+    n_actions=st.integers(1, 4),
+    gamma=st.sampled_from([0.0, 0.5, 0.9, 0.99]),
+)
 def test_value_and_policy_iteration_agree_on_random_mdps(seed, n_states, n_actions, gamma):
     mdp = tabular.random_mdp(n_states, n_actions, gamma=gamma, seed=seed, branching=min(3, n_states))
     vi = tabular.value_iteration(mdp, tol=1e-10)
@@ -77,8 +81,9 @@ def test_q_learning_reaches_q_star_under_glie():
     mdp = small_world().mdp
     q_star = tabular.action_values(mdp, tabular.policy_iteration(mdp).values)
     for seed in range(3):
-        result = tabular.q_learning(mdp, episodes=4000, seed=seed, epsilon=tabular.glie_epsilon(100),
-                                    alpha_power=0.6)
+        result = tabular.q_learning(
+            mdp, episodes=4000, seed=seed, epsilon=tabular.glie_epsilon(100), alpha_power=0.6
+        )
         assert np.max(np.abs(result.Q - q_star)) < 0.05
 
 
@@ -88,8 +93,9 @@ def test_sarsa_reaches_v_star_and_an_optimal_policy_under_glie():
     mdp = small_world().mdp
     exact = tabular.policy_iteration(mdp)
     for seed in range(3):
-        result = tabular.sarsa(mdp, episodes=4000, seed=seed, epsilon=tabular.glie_epsilon(10),
-                               alpha_power=0.6)
+        result = tabular.sarsa(
+            mdp, episodes=4000, seed=seed, epsilon=tabular.glie_epsilon(10), alpha_power=0.6
+        )
         assert np.max(np.abs(result.Q.max(axis=1) - exact.values)) < 0.05
         greedy = tabular.greedy_policy(result.Q)
         assert np.allclose(tabular.policy_evaluation(mdp, greedy), exact.values, atol=1e-9)
@@ -101,8 +107,9 @@ def test_sarsa_target_with_a_greedy_action_is_the_q_learning_target():
         Q = rng.standard_normal((4, 3))
         s_next, r = int(rng.integers(4)), float(rng.standard_normal())
         greedy = int(np.argmax(Q[s_next]))
-        assert tabular.sarsa_target(Q, r, s_next, greedy, 0.9, False) == \
-            tabular.q_learning_target(Q, r, s_next, 0.9, False)
+        assert tabular.sarsa_target(Q, r, s_next, greedy, 0.9, False) == tabular.q_learning_target(
+            Q, r, s_next, 0.9, False
+        )
     Q = np.array([[0.0, 1.0]])
     assert tabular.sarsa_target(Q, 0.0, 0, 0, 0.9, False) != tabular.q_learning_target(Q, 0.0, 0, 0.9, False)
     assert tabular.q_learning_target(Q, 2.0, 0, 0.9, True) == 2.0  # a terminal s' has no future
@@ -112,8 +119,9 @@ def test_q_learning_reaches_q_star_in_a_slippery_world():
     """With slip 0.1 the targets are noisy: tolerance 0.3 on max |Q - Q*| after 6000 episodes."""
     mdp = grid_world(("...", ".#.", "..G"), slip=0.1, gamma=0.9).mdp
     q_star = tabular.action_values(mdp, tabular.policy_iteration(mdp).values)
-    result = tabular.q_learning(mdp, episodes=6000, seed=0, epsilon=tabular.glie_epsilon(100),
-                                alpha_power=0.6)
+    result = tabular.q_learning(
+        mdp, episodes=6000, seed=0, epsilon=tabular.glie_epsilon(100), alpha_power=0.6
+    )
     assert np.max(np.abs(result.Q - q_star)) < 0.3
 
 
@@ -144,8 +152,15 @@ def test_snapshots_are_taken_every_eval_every_episodes():
         ({"P": np.ones((2, 1, 1)), "R": np.zeros((2, 1)), "gamma": 0.9}, "shape"),
         ({"P": np.full((2, 1, 2), 0.5), "R": np.zeros((2, 1)), "gamma": 1.0}, "gamma"),
         ({"P": np.full((2, 1, 2), 0.5), "R": np.zeros((3, 1)), "gamma": 0.5}, "R must"),
-        ({"P": np.full((2, 1, 2), 0.5), "R": np.zeros((2, 1)), "gamma": 0.5,
-          "terminal": np.array([True, False])}, "absorbing"),
+        (
+            {
+                "P": np.full((2, 1, 2), 0.5),
+                "R": np.zeros((2, 1)),
+                "gamma": 0.5,
+                "terminal": np.array([True, False]),
+            },
+            "absorbing",
+        ),
     ],
 )
 def test_bad_mdps_are_rejected(kwargs, message):

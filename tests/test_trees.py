@@ -8,7 +8,7 @@ from scipy import sparse
 from sklearn.ensemble import BaggingRegressor, ExtraTreesRegressor
 from sklearn.tree import DecisionTreeRegressor
 
-from thesis_lib.algorithms.trees import (
+from thesis_lib.highway.trees import (
     CONVERGENT,
     FrozenTotallyRandomizedTrees,
     KDTreeRegressor,
@@ -74,7 +74,9 @@ def test_kd_tree_with_ties_skips_constant_directions_and_keeps_both_halves_non_e
     tree = KDTreeRegressor(min_samples_split=2).fit(X, np.arange(4.0))
     assert tree.feature_[0] == 1  # input 0 is constant: the next direction is tried
     assert tree.threshold_[0] == 0.0  # the median 1 is the maximum: cut below it
-    np.testing.assert_array_equal(tree.n_node_samples_[[tree.children_left_[0], tree.children_right_[0]]], [1, 3])
+    np.testing.assert_array_equal(
+        tree.n_node_samples_[[tree.children_left_[0], tree.children_right_[0]]], [1, 3]
+    )
     np.testing.assert_allclose(tree.predict([[7.0, 1.0]]), [2.0])  # the 3 tied samples form a leaf
     constant = KDTreeRegressor().fit(np.ones((5, 3)), np.arange(5.0))
     assert len(constant.feature_) == 1 and constant.predict([[0.0, 0.0, 0.0]])[0] == 2.0
@@ -105,7 +107,9 @@ def test_frozen_trees_predict_leaf_means_and_keep_their_structure_across_fits():
     np.testing.assert_array_equal(model.apply(X), leaves)
     Z = inputs_with_an_action_column(10, seed=6)
     query = model.apply(Z)
-    expected = np.mean([[y2[leaves[:, m] == query[z, m]].mean() for m in range(4)] for z in range(10)], axis=1)
+    expected = np.mean(
+        [[y2[leaves[:, m] == query[z, m]].mean() for m in range(4)] for z in range(10)], axis=1
+    )
     np.testing.assert_allclose(model.predict(Z), expected, atol=1e-12)
     model.fit(X[:50], y2[:50])  # other inputs: a new structure, fitted to them
     assert model.estimator_ is not forest
@@ -115,7 +119,9 @@ def test_frozen_trees_predict_leaf_means_and_keep_their_structure_across_fits():
 def test_frozen_trees_do_not_stop_on_constant_targets_unlike_sklearn_max_features_1():
     X = inputs_with_an_action_column(50)
     X[:, 2] += np.random.default_rng(8).uniform(0, 0.1, 50)  # distinct rows
-    frozen = FrozenTotallyRandomizedTrees(n_estimators=3, min_samples_split=2, random_state=0).fit(X, np.zeros(50))
+    frozen = FrozenTotallyRandomizedTrees(n_estimators=3, min_samples_split=2, random_state=0).fit(
+        X, np.zeros(50)
+    )
     leaves = frozen.apply(X)
     assert all(len(np.unique(leaves[:, m])) == 50 for m in range(3))  # one sample per leaf
     sklearn_k1 = ExtraTreesRegressor(n_estimators=3, max_features=1, random_state=0).fit(X, np.zeros(50))
@@ -132,13 +138,16 @@ def test_frozen_trees_are_reproducible_from_their_seed():
     np.testing.assert_array_equal(a.predict(X), b.predict(X))
 
 
-@pytest.mark.parametrize(("model", "field"), [
-    (KDTreeRegressor(min_samples_split=1), "min_samples_split"),
-    (KDTreeRegressor(min_samples_split=2.5), "min_samples_split"),
-    (FrozenTotallyRandomizedTrees(n_estimators=0), "n_estimators"),
-    (FrozenTotallyRandomizedTrees(min_samples_split=True), "min_samples_split"),
-    (FrozenTotallyRandomizedTrees(n_jobs=0), "n_jobs"),
-])
+@pytest.mark.parametrize(
+    ("model", "field"),
+    [
+        (KDTreeRegressor(min_samples_split=1), "min_samples_split"),
+        (KDTreeRegressor(min_samples_split=2.5), "min_samples_split"),
+        (FrozenTotallyRandomizedTrees(n_estimators=0), "n_estimators"),
+        (FrozenTotallyRandomizedTrees(min_samples_split=True), "min_samples_split"),
+        (FrozenTotallyRandomizedTrees(n_jobs=0), "n_jobs"),
+    ],
+)
 def test_bad_hyperparameters_are_rejected_at_fit(model, field):
     with pytest.raises(ValueError, match=field):
         model.fit(np.zeros((4, 2)), np.zeros(4))
@@ -150,13 +159,18 @@ def test_make_regressor_knows_the_five_families():
     with pytest.raises(ValueError, match="'cart', 'bagging', 'extra-trees', 'totally-randomized', 'kd-tree'"):
         make_regressor("svm", n_estimators=5, min_samples_split=2, random_state=0, n_jobs=1)
     extra = make_regressor("extra-trees", n_estimators=7, min_samples_split=3, random_state=0, n_jobs=1)
-    assert (extra.max_features, extra.bootstrap, extra.n_estimators, extra.min_samples_split) == (1.0, False, 7, 3)
+    assert (extra.max_features, extra.bootstrap, extra.n_estimators, extra.min_samples_split) == (
+        1.0,
+        False,
+        7,
+        3,
+    )
     bagging = make_regressor("bagging", n_estimators=7, min_samples_split=3, random_state=0, n_jobs=1)
     assert (bagging.max_features, bagging.bootstrap) == (1.0, True)
 
 
 def test_fqi_regressors_freeze_only_the_convergent_families():
-    from thesis_lib.algorithms.trees import CONVERGENT, fqi_regressors
+    from thesis_lib.highway.trees import CONVERGENT, fqi_regressors
 
     for name, convergent in CONVERGENT.items():
         factory = fqi_regressors(name, n_estimators=3, min_samples_split=5, random_state=0)

@@ -3,7 +3,7 @@
 - ``list``: every registered figure id with the notebook that shows it;
 - ``reproduce ID [--profile P] [--out DIR]``: regenerate one figure as PNG (and its data as JSON);
 - ``claims [--part PART] [--profile P] [--json]``: print the claims ledger;
-- ``store NAME``: compute a stored reference run (:mod:`thesis_lib.references`) and write its file.
+- ``store NAME``: compute a stored reference run (:mod:`thesis_lib.core.references`) and write its file.
 """
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from thesis_lib import references, registry
-from thesis_lib.profiles import PROFILES
+from thesis_lib import book
+from thesis_lib.core.profiles import PROFILES
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -21,7 +21,9 @@ def _parser() -> argparse.ArgumentParser:
     commands.add_parser("list", help="list every registered figure id and its notebook")
     reproduce = commands.add_parser("reproduce", help="regenerate one figure as PNG and JSON")
     reproduce.add_argument("id", help="a figure id, e.g. background/vi-vs-pi (see `list`)")
-    reproduce.add_argument("--profile", help=f"one of {', '.join(PROFILES)} (default: $THESIS_PROFILE or book)")
+    reproduce.add_argument(
+        "--profile", help=f"one of {', '.join(PROFILES)} (default: $THESIS_PROFILE or book)"
+    )
     reproduce.add_argument("--out", default=".", help="output directory (default: current)")
     claims = commands.add_parser("claims", help="print the claims ledger")
     claims.add_argument("--part", help="only this part's claims (e.g. background)")
@@ -36,19 +38,19 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "list":
-            registry.load()
-            width = max(len(i) for i in registry.FIGURES)
-            for id, spec in sorted(registry.FIGURES.items()):
+            width = max(len(i) for i in book.figure_ids())
+            for id in book.figure_ids():
+                spec = book.declared(id)
                 print(f"{id.ljust(width)}  {spec.notebook}  {spec.title}")
-            for name, stored in sorted(references.STORED.items()):
-                print(f"{('stored: ' + name).ljust(width)}  {stored.notebook}  (`store {name}` recomputes it)")
+            for name, (part, _) in sorted(book.stored_runs().items()):
+                print(f"{('stored: ' + name).ljust(width)}  {part}  (`store {name}` recomputes it)")
         elif args.command == "reproduce":
-            png, data = registry.reproduce(args.id, profile=args.profile, out_dir=args.out)
+            png, data = book.reproduce(args.id, profile=args.profile, out_dir=args.out)
             print(f"wrote {png}\nwrote {data}")
         elif args.command == "store":
-            print(f"wrote {references.store(args.name)}")
+            print(f"wrote {book.store(args.name)}")
         else:
-            ledger = registry.ledger(args.part, profile=args.profile)
+            ledger = book.ledger(args.part, profile=args.profile)
             print(ledger.to_json() if args.json else ledger.to_text())
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)

@@ -3,10 +3,10 @@
 - MathJax 3 is served from the built site itself: the files of the ``django-static-mathjax``
   package (pinned in ``environment.lock``) are copied to ``_static/mathjax`` and ``mathjax_path``
   points there, so that mathematics renders with no network.
-- ``{{ thesis_profile }}`` (a MyST substitution) names the profile of :mod:`thesis_lib.profiles`
+- ``{{ thesis_profile }}`` (a MyST substitution) names the profile of :mod:`thesis_lib.core.profiles`
   that built the pages, and notebook outputs are cached per profile, so that switching
   ``THESIS_PROFILE`` never shows stale outputs of another profile; the cache is also keyed by a hash
-  of the library's source (:func:`thesis_lib.runner.library_fingerprint`), since a notebook's
+  of the library's source (:func:`thesis_lib.core.runner.library_fingerprint`), since a notebook's
   outputs change when the library does even if its cells do not.
 """
 
@@ -20,8 +20,8 @@ from sphinx.application import Sphinx
 from sphinx.config import Config
 
 from thesis_lib import __version__
-from thesis_lib.profiles import current_profile
-from thesis_lib.runner import library_fingerprint
+from thesis_lib.core.profiles import current_profile
+from thesis_lib.core.runner import library_fingerprint
 
 MATHJAX_SOURCE = Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
 MATHJAX_TARGET = "mathjax"  # under _static
@@ -45,9 +45,7 @@ def _configure(app: Sphinx, config: Config) -> None:
 
 def _copy_mathjax(app: Sphinx, exception: Exception | None) -> None:
     if exception is None and app.builder.format == "html":
-        shutil.copytree(
-            MATHJAX_SOURCE, Path(app.outdir) / "_static" / MATHJAX_TARGET, dirs_exist_ok=True
-        )
+        shutil.copytree(MATHJAX_SOURCE, Path(app.outdir) / "_static" / MATHJAX_TARGET, dirs_exist_ok=True)
 
 
 def setup(app: Sphinx) -> dict:

@@ -1,1 +1,0 @@
-"""Reinforcement-learning algorithms, one concept per module (see each module's docstring)."""

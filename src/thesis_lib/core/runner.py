@@ -1,0 +1,208 @@
+"""Run (config, seed) jobs in parallel, each cached on disk.
+
+A sweep is a list of ``(config, seed)`` pairs and a top-level function ``fn(config, seed)`` returning
+plain data (arrays, dataclasses). :func:`run_jobs` runs them with ``joblib.Parallel`` and caches every
+result with ``joblib.Memory`` under the cache directory (``.cache/`` at the project root, or
+``$THESIS_CACHE_DIR``), keyed by the function, its config, its seed and the library version.
+That version is :func:`library_fingerprint`, the release number plus a hash of the library's
+source without its plotting code: an edited algorithm is never served stale results, and a
+re-run after a plotting change is instant.
+
+The joblib backend is the caller's choice. To take a sweep to a Dask cluster::
+
+    from dask.distributed import Client
+    client = Client("tcp://scheduler:8786")        # or Client(LocalCluster())
+    results = run_jobs(fn, jobs, backend="dask")
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import os
+from collections.abc import Callable, Sequence
+from functools import cache
+from pathlib import Path
+from typing import Any, TypeVar
+
+import joblib
+
+from thesis_lib import __version__
+from thesis_lib.core.progress import progress
+
+R = TypeVar("R")
+Job = tuple[Any, int]
+
+CACHE_ENV_VAR = "THESIS_CACHE_DIR"
+
+
+def cache_dir() -> Path:
+    """Where results are cached: ``$THESIS_CACHE_DIR``, else ``.cache/`` at the project root.
+
+    The project root is the source checkout that holds this package (an editable install); for a
+    plain install it is ``~/.cache/thesis_lib``.
+    """
+    if os.environ.get(CACHE_ENV_VAR):
+        return Path(os.environ[CACHE_ENV_VAR]).expanduser().resolve()
+    root = Path(__file__).resolve().parents[2]
+    if (root / "pyproject.toml").is_file():
+        return root / ".cache"
+    return Path.home() / ".cache" / "thesis_lib"
+
+
+#: Modules whose code cannot change a result; editing them keeps the cache.
+PRESENTATION_MODULES = frozenset({"cli.py", "book.py", "sphinxext.py", "core/progress.py", "core/style.py"})
+"""Modules (paths inside the package) that draw or present results but never compute them; with every
+Part's ``plots*.py`` and ``catalog.py`` they are left out of the results fingerprint."""
+
+
+def is_presentation(path: str) -> bool:
+    name = path.rsplit("/", 1)[-1]
+    return path in PRESENTATION_MODULES or name.startswith("plots") or name == "catalog.py"
+
+
+@cache
+def library_fingerprint(*, results_only: bool = True) -> str:
+    """``<version>+<hash>``: the release and a SHA-256 of the package's Python sources.
+
+    With ``results_only`` the presentation modules (:data:`PRESENTATION_MODULES`) are left out, so
+    that a change of a figure's style does not invalidate cached results.
+    """
+    package = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for source in sorted(package.rglob("*.py")):
+        if results_only and is_presentation(source.relative_to(package).as_posix()):
+            continue
+        digest.update(str(source.relative_to(package)).encode())
+        digest.update(source.read_bytes())
+    return f"{__version__}+{digest.hexdigest()[:12]}"
+
+
+@cache
+def _memory(location: str) -> joblib.Memory:
+    return joblib.Memory(location, verbose=0)
+
+
+def _call(fn: Callable[[Any, int], R], config: Any, seed: int, library_version: str) -> R:
+    """One job. ``library_version`` is not used here: it is part of the cache key
+    (:func:`library_fingerprint`)."""
+    del library_version
+    return fn(config, seed)
+
+
+def _in_cache(
+    fn: Callable[[Any, int], Any], config: Any, seed: int, location: str, library_version: str
+) -> bool:
+    """Whether ``fn(config, seed)`` of this library version is cached under ``location``."""
+    return _memory(location).cache(_call).check_call_in_cache(fn, config, seed, library_version)
+
+
+def _cached_call(
+    fn: Callable[[Any, int], R], config: Any, seed: int, location: str | None, library_version: str
+) -> R:
+    """``fn(config, seed)`` through the cache. ``library_version`` is the caller's fingerprint, passed
+    on so that a worker files its result under the key the caller will look for, even if the sources
+    changed on disk in between."""
+    if location is None:
+        return fn(config, seed)
+    return _memory(location).cache(_call)(fn, config, seed, library_version)
+
+
+def run_jobs(
+    fn: Callable[[Any, int], R],
+    jobs: Sequence[Job],
+    *,
+    n_jobs: int | None = None,
+    backend: str | None = None,
+    cache: bool = True,
+    desc: str | None = None,
+) -> list[R]:
+    """Run ``fn(config, seed)`` for every ``(config, seed)`` in ``jobs``; results in the jobs' order.
+
+    Parameters
+    ----------
+    fn
+        A module-level function (it must pickle by reference for process backends and the cache).
+    jobs
+        ``(config, seed)`` pairs; a config is any picklable, hashable-by-value object (a frozen
+        dataclass is best).
+    n_jobs
+        Number of parallel workers; default: ``$THESIS_N_JOBS``, else one per CPU core.
+    backend
+        A joblib backend name (``"loky"``, ``"threading"``, ``"sequential"``, ``"dask"``, ...);
+        default joblib's (``"loky"``). ``"dask"`` needs a running ``dask.distributed.Client``.
+    cache
+        Cache every result on disk (see :func:`cache_dir`).
+    desc
+        Label of the progress bar; default the function's name.
+    """
+    if not callable(fn):
+        raise ValueError(f"fn must be callable, got {fn!r}")
+    jobs = list(jobs)
+    for job in jobs:
+        if not (isinstance(job, tuple) and len(job) == 2):
+            raise ValueError(f"each job must be a (config, seed) pair, got {job!r}")
+    if n_jobs is None:
+        n_jobs = int(os.environ.get("THESIS_N_JOBS", "0")) or (os.cpu_count() or 1)
+    location = str(cache_dir()) if cache else None
+    if location is not None:
+        Path(location).mkdir(parents=True, exist_ok=True)
+
+    version = library_fingerprint()
+    # cached results are read here: starting worker processes only to read them would cost seconds
+    in_cache = [
+        location is not None and _in_cache(fn, config, seed, location, version) for config, seed in jobs
+    ]
+    todo = [job for job, hit in zip(jobs, in_cache) if not hit]
+    tasks = (joblib.delayed(_cached_call)(fn, config, seed, location, version) for config, seed in todo)
+    # parallel_config, unlike Parallel(backend=...), also knows the external backends ("dask")
+    backend_context = joblib.parallel_config(backend=backend) if backend else contextlib.nullcontext()
+    with backend_context:
+        computed = iter(
+            joblib.Parallel(n_jobs=max(1, min(n_jobs, len(todo))), return_as="generator")(tasks)
+            if todo
+            else ()
+        )
+        results = (
+            _cached_call(fn, config, seed, location, version) if hit else next(computed)
+            for (config, seed), hit in zip(jobs, in_cache)
+        )
+        return list(progress(results, desc=desc or getattr(fn, "__name__", "jobs"), total=len(jobs)))
+
+
+def _warm(fn: Callable[[Any, int], Any], config: Any, seed: int, location: str, library_version: str) -> None:
+    _cached_call(fn, config, seed, location, library_version)
+
+
+def warm_cache(
+    calls: Sequence[tuple[Callable[[Any, int], Any], Any, int]],
+    *,
+    n_jobs: int | None = None,
+    desc: str = "experiments",
+) -> int:
+    """Compute and cache every ``(fn, config, seed)`` call not cached yet, in parallel processes.
+
+    For a chapter whose experiments are independent but of different kinds (one function each), so
+    that :func:`run_jobs` cannot take them as one sweep: they run side by side, each as its own job,
+    and later calls of :func:`run_jobs` with the same arguments read the cache. List the longest
+    first: workers take the calls in order. Returns how many calls were computed.
+    """
+    location = str(cache_dir())
+    Path(location).mkdir(parents=True, exist_ok=True)
+    version = library_fingerprint()
+    todo = [
+        (fn, config, seed)
+        for fn, config, seed in dict.fromkeys(calls)  # each distinct call once
+        if not _in_cache(fn, config, seed, location, version)
+    ]
+    if not todo:
+        return 0
+    if n_jobs is None:
+        n_jobs = int(os.environ.get("THESIS_N_JOBS", "0")) or (os.cpu_count() or 1)
+    tasks = (joblib.delayed(_warm)(fn, config, seed, location, version) for fn, config, seed in todo)
+    runner = joblib.Parallel(
+        n_jobs=max(1, min(n_jobs, len(todo))), batch_size=1, return_as="generator_unordered"
+    )
+    for _ in progress(runner(tasks), desc=desc, total=len(todo)):
+        pass
+    return len(todo)

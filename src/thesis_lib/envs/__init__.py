@@ -1,1 +1,0 @@
-"""Environments: finite grid worlds (this module's MDP builders) and, per Part, gymnasium envs."""

@@ -1,0 +1,322 @@
+"""Part III's claims ledger (C1-C16, spec sec. 7), judged from the runs of every experiment module
+of the Part, and :func:`precompute`, which starts every experiment of the Part, two processes at a time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from scipy import stats as scipy_stats
+
+from thesis_lib.background import ledger as background_ledger
+from thesis_lib.core.claims import ClaimRecord, Verdict, fraction_verdict, judge
+from thesis_lib.core.profiles import current_profile
+from thesis_lib.core.runner import warm_cache
+from thesis_lib.highway import clones as highway_clones
+from thesis_lib.highway import cross_check as highway_env_check
+from thesis_lib.highway import scale as highway_scale
+from thesis_lib.highway.experiments import (
+    BASE_SEED,
+    TREE_FAMILIES,
+    baselines,
+    baselines_run,
+    batch_r_seed_jobs,
+    data_efficiency,
+    dqn_experiment,
+    dqn_jobs,
+    dqn_run,
+    encoding_jobs,
+    fqi_experiment,
+    fqi_experiment_run,
+    fqi_final_run,
+    fqi_seed_run,
+    fvi_check,
+    protocol,
+    reward_identity,
+    reward_identity_run,
+    sb3_config,
+    sb3_run,
+    size_jobs,
+    small_protocol,
+    tree_families,
+    tree_family_run,
+    tree_jobs,
+)
+from thesis_lib.highway.trees import CONVERGENT
+
+
+def precompute(profile: str | None = None) -> int:
+    """Run this Part's independent experiments side by side (one process per core) and cache them.
+
+    The pages of the Part then only read results. Longest first: the FQI experiment (two batches, every
+    iterate evaluated), then DQN, the highway-env cross-check, stable-baselines3, and the smaller runs.
+    Returns how many were computed (0 when all were cached).
+    """
+    calls = [
+        (fqi_experiment_run, protocol(profile), BASE_SEED),
+        *((dqn_run, config, seed) for config, seed in dqn_jobs(profile)),
+        *((fqi_seed_run, config, seed) for config, seed in batch_r_seed_jobs(profile)),
+        *((highway_env_check.cross_check_run, job, seed) for job, seed in highway_env_check.jobs(profile)),
+        (sb3_run, sb3_config(profile), BASE_SEED),
+        *((fqi_final_run, config, seed) for config, seed in size_jobs(profile)),
+        *((tree_family_run, config, seed) for config, seed in [*tree_jobs(profile), *encoding_jobs(profile)]),
+        (reward_identity_run, small_protocol(profile), BASE_SEED + 3),
+        (baselines_run, protocol(profile), BASE_SEED),
+        (highway_clones.clones_run, highway_clones.clones_config(profile), BASE_SEED),
+    ]
+    return warm_cache(calls, desc="Part III experiments")
+
+
+def claims(profile: str | None = None) -> list[ClaimRecord]:
+    """Claims C1-C16 of thesis 002 (spec sec. 7), measured under ``profile``."""
+    profile = current_profile(profile)
+    base = baselines(profile)
+    fqi = fqi_experiment(profile)
+    dqn = dqn_experiment(profile)
+    eff = data_efficiency(profile)
+    trees = tree_families(profile)
+    fvi = fvi_check(profile)
+    noop, random_ = base["noop"], base["random"]
+    # best iterates are scored on held-out runs (they were selected on the evaluation runs)
+    r_best = fqi.random.best_heldout_runs_mph
+    e_best, e_final, r_final = (
+        fqi.egreedy.best_heldout_runs_mph,
+        fqi.egreedy.final_runs_mph,
+        fqi.random.final_runs_mph,
+    )
+    dqn_curve = eff.dqn.curves.mean(axis=0)
+
+    def dqn_with_at_least(n: int) -> tuple[int, float]:  # DQN gets at least FQI's experience
+        i = min(int(np.searchsorted(eff.dqn.steps, n)), len(eff.dqn.steps) - 1)
+        return int(eff.dqn.steps[i]), float(dqn_curve[i])
+
+    paired = [
+        (int(n), float(f.mean()), *dqn_with_at_least(n)) for n, f in zip(eff.fqi_transitions, eff.fqi_means)
+    ]
+    spread = highway_scale.seed_spread(profile)
+    above = sum(e.heldout_mean > r.heldout_mean for e, r in zip(spread.batch_e, spread.batch_r))
+    c4_seeds = (
+        ""
+        if len(spread.seeds) == 1
+        else (
+            f"; E above R (best iterates, held-out runs) under {above} of {len(spread.seeds)} seeds of the "
+            f"whole experiment ({sum(spread.stored)} from a stored run)"
+        )
+    )
+    early = np.concatenate([run.behaviour_mph[: max(1, len(run.behaviour_mph) // 5)] for run in dqn.runs])
+    ks = scipy_stats.ks_2samp(fqi.rewards_egreedy, fqi.rewards_random)
+    identity = reward_identity(profile)
+    background_records = {r.id.split("/")[-1]: r for r in background_ledger.claims(profile)}
+    convergent = [f for f in TREE_FAMILIES if CONVERGENT[f]]
+    geometric = {
+        f: bool(np.all(trees[f].sup_diff[1:] <= fqi.config.gamma * trees[f].sup_diff[:-1] + 1e-9))
+        for f in TREE_FAMILIES
+    }
+    records = [
+        judge(
+            id="C1",
+            statement="FQI with extra-trees learns a good policy from a fixed batch of random "
+            "samples: its greedy policy beats do-nothing by 5 mph or more (criterion REC)",
+            source="thesis 002 abstract, ch. 1",
+            thesis_value=None,
+            measured=(float(r_best.mean()), float(noop.mean()), float(random_.mean())),
+            predicate=lambda m: m[0] - m[1] >= 5.0 and m[0] > m[2],
+            fmt=lambda m: (
+                f"FQI (batch R, best iterate, held-out runs) {m[0]:.1f} mph; do-nothing {m[1]:.1f}; "
+                f"random (the behaviour policy) {m[2]:.1f}"
+            ),
+        ),
+        judge(
+            id="C2",
+            statement="Batch RL needs less experience than online RL: at equal numbers of transitions "
+            "FQI drives at least as fast as DQN",
+            source="thesis 002 ch. 1",
+            measured=paired,
+            predicate=lambda m: fraction_verdict(float(np.mean([f >= d for _, f, _, d in m]))),
+            fmt=lambda m: "; ".join(
+                f"FQI {f:.1f} mph from {n:,} transitions vs DQN {d:.1f} after {k:,}" for n, f, k, d in m
+            ),
+        ),
+        judge(
+            id="C3",
+            statement="Early online learning is nearly random: during the first fifth of its training, "
+            "DQN drives within 3 mph of the random policy",
+            source="thesis 002 ch. 1",
+            measured=(float(early.mean()), float(random_.mean()), float(dqn.curves[:, 0].mean())),
+            predicate=lambda m: abs(m[0] - m[1]) <= 3.0,
+            fmt=lambda m: (
+                f"DQN's behaviour over its first fifth of episodes {m[0]:.1f} mph; random policy "
+                f"{m[1]:.1f} mph (untrained greedy network: {m[2]:.1f})"
+            ),
+        ),
+        judge(
+            id="C4",
+            statement="FQI on batch E (epsilon-greedy around the recovered policy) reaches a higher "
+            "mean speed than FQI on batch R (inferred from Fig 5.5)",
+            source="thesis 002 Fig 5.5",
+            measured=(
+                float(e_best.mean()),
+                float(r_best.mean()),
+                float(e_final.mean()),
+                float(r_final.mean()),
+            ),
+            predicate=lambda m: (
+                Verdict.CONFIRMED
+                if m[0] > m[1] and m[2] > m[3]
+                else (Verdict.PARTLY if m[0] > m[1] or m[2] > m[3] else Verdict.REFUTED)
+            ),
+            fmt=lambda m: (
+                f"best iterate (held-out runs): E {m[0]:.1f} vs R {m[1]:.1f} mph; "
+                f"last: E {m[2]:.1f} vs R {m[3]:.1f}" + c4_seeds
+            ),
+        ),
+        judge(
+            id="C5",
+            statement="Batch E's reward distribution lies to the right of batch R's (KS p < 0.01, "
+            "higher mean)",
+            source="thesis 002 Fig 5.6",
+            measured=(float(fqi.rewards_egreedy.mean()), float(fqi.rewards_random.mean()), float(ks.pvalue)),
+            predicate=lambda m: m[0] > m[1] and m[2] < 0.01,
+            fmt=lambda m: f"mean reward E {m[0]:.1f} vs R {m[1]:.1f} mph; KS p = {m[2]:.1e}",
+        ),
+        judge(
+            id="C6",
+            statement="Every FQI iterate with extra-trees stays within the bound of eq. 3.5, "
+            "B_r/(1-gamma), and its sharper (1-gamma^n) form",
+            source="thesis 002 eq. 3.5",
+            measured=(
+                bool(fqi.random.within_bounds.all() and fqi.egreedy.within_bounds.all()),
+                float(max(fqi.random.q_max.max(), fqi.egreedy.q_max.max())),
+                fqi.random.abs_bound,
+                bool(all(t.within_bounds.all() for t in trees.values())),
+            ),
+            predicate=lambda m: m[0] and m[3],
+            fmt=lambda m: (
+                f"all extra-trees iterates within: {m[0]}; largest Q {m[1]:.1f} against B_r/(1-gamma) = "
+                f"{m[2]:.1f}; every tree family within: {m[3]}"
+            ),
+        ),
+        judge(
+            id="C7",
+            statement="With a fixed kernel (kd-tree, frozen totally randomized trees) the FQI iterates "
+            "converge geometrically (rate gamma); extra-trees are not guaranteed to, yet reach a policy at "
+            "least as good as totally randomized trees",
+            source="thesis 002 sec. 3.3; Ernst et al. 2005",
+            measured=(
+                geometric,
+                float(trees["extra-trees"].runs_mph.mean()),
+                float(trees["totally-randomized"].runs_mph.mean()),
+            ),
+            predicate=lambda m: (
+                Verdict.CONFIRMED
+                if all(m[0][f] for f in convergent) and m[1] >= m[2]
+                else (Verdict.PARTLY if all(m[0][f] for f in convergent) else Verdict.REFUTED)
+            ),
+            fmt=lambda m: (
+                "geometric: "
+                + ", ".join(f"{f} {'yes' if ok else 'no'}" for f, ok in m[0].items())
+                + f"; extra-trees {m[1]:.1f} vs totally randomized {m[2]:.1f} mph"
+            ),
+        ),
+        judge(
+            id="C8",
+            statement="FVI with a max-norm nonexpansion (an averager) converges at rate gamma; "
+            "least squares diverges on the two-state counterexample",
+            source="thesis 002 Theorem 3; Gordon 1995",
+            measured=(
+                float(np.max(fvi.averager_gaps[1:] / np.maximum(fvi.averager_gaps[:-1], 1e-300))),
+                float(fvi.counterexample_ls[-1]),
+                float(fvi.counterexample_avg[-1]),
+            ),
+            predicate=lambda m: m[0] <= fvi.gamma + 1e-9 and m[1] > 100.0 and m[2] < 1e-3,
+            fmt=lambda m: (
+                f"averager: worst gap ratio {m[0]:.3f} (gamma {fvi.gamma}); two-state example after "
+                f"{len(fvi.counterexample_ls) - 1} sweeps from w = 1: least squares |w| = {m[1]:.2e}, "
+                f"averager |V| = {m[2]:.2e}"
+            ),
+        ),
+        *[replace(background_records[c], id=c) for c in ("C9", "C10", "C11")],
+        judge(
+            id="C12",
+            statement="Tree and ensemble kernels (eq. 3.3-3.4) sum to 1 at every query point, and "
+            "their weights reproduce the regressor's predictions (eq. 3.2)",
+            source="thesis 002 eq. 3.2-3.4",
+            measured=(
+                max(t.kernel_row_sum_error for t in trees.values()),
+                max(t.kernel_prediction_error for t in trees.values()),
+            ),
+            predicate=lambda m: m[0] <= 1e-9 and m[1] <= 1e-6,
+            fmt=lambda m: (
+                f"max |row sum - 1| = {m[0]:.1e}, max |K y - prediction| = {m[1]:.1e} mph over the "
+                "five families"
+            ),
+        ),
+        judge(
+            id="C13",
+            statement="Headline: FQI with extra-trees on batch E reaches X mph, DQN Y mph (500-run "
+            "mean); the thesis's X and Y are missing from the source",
+            source="thesis 002 sec. 5.2",
+            thesis_value="n/a (missing from source)",
+            measured=(float(e_best.mean()), float(dqn.final_runs_mph.mean())),
+            predicate=lambda m: Verdict.NOT_TESTABLE,
+            fmt=lambda m: f"ours: FQI (E) {m[0]:.1f} mph, DT-DQN {m[1]:.1f} mph",
+        ),
+        judge(
+            id="C14",
+            statement="The simulator reproduces the game: do-nothing median about 51.6 mph, "
+            "always-decelerate about 44.5 (both within 1.5), accelerate = do-nothing",
+            source="DeepTraffic (EXT), spec sec. 3.2",
+            thesis_value="51.57 / 44.46 mph (EXT)",
+            measured=(
+                float(np.median(noop)),
+                float(np.median(base["decelerate"])),
+                bool(np.array_equal(noop, base["accelerate"])),
+            ),
+            predicate=lambda m: abs(m[0] - 51.57) <= 1.5 and abs(m[1] - 44.46) <= 1.5 and m[2],
+            fmt=lambda m: f"medians {m[0]:.2f} / {m[1]:.2f} mph; accelerate identical: {m[2]}",
+        ),
+        judge(
+            id="C15",
+            statement="A trained small DQN reaches about 66-67 mph, and nothing exceeds about 76.5 mph",
+            source="DeepTraffic README (EXT)",
+            thesis_value="≈ 66.8 mph; ceiling ≈ 76.5 (EXT)",
+            measured=(
+                float(dqn.final_runs_mph.mean()),
+                float(max(dqn.final_runs_mph.mean(), e_best.mean(), base["gap-seeking"].mean())),
+            ),
+            predicate=lambda m: (
+                Verdict.CONFIRMED
+                if 63.0 <= m[0] <= 70.0 and m[1] <= 76.5
+                else (Verdict.PARTLY if m[1] <= 76.5 else Verdict.REFUTED)
+            ),
+            fmt=lambda m: f"DT-DQN {m[0]:.1f} mph; fastest policy here {m[1]:.1f} mph",
+        ),
+        judge(
+            id="C16",
+            statement="The game's reward is 0.075 mph - 3, and FQI's greedy policies trained on it "
+            "and on mph coincide (same seeds)",
+            source="DeepTraffic (EXT), spec sec. 3.2",
+            measured=identity,
+            predicate=lambda m: (
+                Verdict.REFUTED
+                if m.max_gap > 1e-9
+                else (
+                    Verdict.CONFIRMED
+                    if min(m.agreement_untied.values()) == 1.0
+                    else Verdict.PARTLY
+                    if m.agreement_untied["kd-tree"] == 1.0
+                    else Verdict.REFUTED
+                )
+            ),
+            fmt=lambda m: (
+                f"max reward gap {m.max_gap:.1e}; greedy actions agree on "
+                + ", ".join(
+                    f"{100 * m.agreement[k]:.1f}% ({k}; {100 * v:.1f}% where the best action is not tied)"
+                    for k, v in m.agreement_untied.items()
+                )
+                + " of batch states; extra-trees policies {:.1f} vs {:.1f} mph".format(*m.mph["extra-trees"])
+            ),
+        ),
+    ]
+    return records

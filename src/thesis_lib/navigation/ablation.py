@@ -1,0 +1,374 @@
+"""Ablations of thesis 001's design choices (spec sec. 9: claims C4, C6-C9, C13, C15), and the
+reduction of the book profile's network widths measured against the spec's wider book networks.
+
+Each ablation changes one setting of the main laser run (:func:`navigation.run_config`), trains one
+DDPG agent per ablation seed with the same budget, and evaluates it deterministically on the same
+fixed E0 episodes (and, where its claim needs it, on E1 or the large arenas of E4). The unchanged
+run, ``baseline``, is trained with the same seeds, so every comparison is at equal experience.
+
+The ``book`` profile trains only the ablations of :data:`REQUIRED` while it builds. The others, a full
+training run each, are the stored run ``navigation-ablations-book`` (:mod:`thesis_lib.core.references`):
+:func:`stored_ablation_runs` trains and evaluates them with the same code, budget and seeds as the
+build, and :func:`ablations` reads their evaluations beside the runs it trained.
+
+Claim C4 (the Table 5.1 noise keeps the robot moving early in training) concerns the first episodes,
+when the actor is still untrained and epsilon is near 1: :func:`early_exploration` plays those
+episodes with a freshly initialised actor and each exploration rule, without learning.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import MISSING, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from thesis_lib.core.config import parameters_docstring, setting, validate
+from thesis_lib.core.profiles import budget, current_profile
+from thesis_lib.core.references import StoredRun, load, register_stored
+from thesis_lib.core.runner import run_jobs, warm_cache
+from thesis_lib.core.seeding import seed_everything, spawn_seeds
+from thesis_lib.navigation import experiments as nav
+from thesis_lib.navigation.ddpg import Actor, Exploration, NetConfig, NoiseConfig, actor_policy, epsilon_at
+from thesis_lib.navigation.env import MaplessNavEnv, NavConfig, suite
+
+NOTEBOOK = "notebooks/navigation/ablations.md"
+ABLATION_SEED = 1_001
+
+#: name -> (claim, field changes of the run): ``env`` NavConfig, ``net`` NetConfig fields. The first
+#: three are always run; the others only where the profile's ``all_ablations`` is set.
+ABLATIONS: dict[str, tuple[str, dict[str, dict]]] = {
+    "baseline": ("-", {}),
+    "product reward": ("C8", {"env": {"reward_form": "product"}}),
+    "no shaping": ("C7", {"env": {"shaping": "none"}}),
+    "raw distance": ("C6", {"env": {"distance_feature": "raw"}}),
+    "contact termination": ("C9", {"env": {"collision_rule": "contact"}}),
+    "fixed layout": ("C13", {"env": {"layout": "fixed"}}),
+    "no normalisation": ("C15", {"net": {"norm": "none"}}),
+    "wider networks": ("book widths", {"net": {"width": 256, "branch_width": 64}}),
+}
+#: extra suites an ablation is evaluated on (E0 always), for the claim it tests.
+EXTRA_SUITES: dict[str, tuple[str, ...]] = {
+    "baseline": ("E1", "E4-40", "E4-60"),
+    "raw distance": ("E4-40", "E4-60"),
+    "contact termination": ("E1",),
+}
+
+
+def ablation_config(name: str, profile: str | None = None) -> nav.RunConfig:
+    """The laser run of ``profile`` with ablation ``name``'s changes, for the ablation budget.
+
+    The baseline keeps the main run's label, so that when the ablation budget equals the main one
+    it *is* the main laser run (read from the cache, not trained twice).
+    """
+    if name not in ABLATIONS:
+        raise ValueError(f"unknown ablation {name!r}; ablations: {', '.join(ABLATIONS)}")
+    changes = ABLATIONS[name][1]
+    config = nav.run_config(
+        profile,
+        sensor="laser",
+        label=None if name == "baseline" else name,
+        env=changes.get("env"),
+        steps=budget("navigation", profile)["ablation_steps"],
+    )
+    if "net" in changes:
+        net = dataclasses.replace(config.agent.net, **changes["net"])
+        config = dataclasses.replace(config, agent=dataclasses.replace(config.agent, net=net))
+    return config
+
+
+def ablation_seeds(profile: str | None = None) -> list[int]:
+    """The first seeds of the main runs: an ablation and the baseline share their initial weights."""
+    n = budget("navigation", profile)["ablation_seeds"]
+    return spawn_seeds(nav.BASE_SEED, max(n, budget("navigation", profile)["seeds"]))[:n]
+
+
+REQUIRED: tuple[str, ...] = ("baseline", "product reward", "raw distance")
+
+
+def ablation_names(profile: str | None = None) -> tuple[str, ...]:
+    """The ablations the profile runs: all of them, or only :data:`REQUIRED`."""
+    return tuple(ABLATIONS) if budget("navigation", profile)["all_ablations"] else REQUIRED
+
+
+def ablation_jobs(
+    profile: str | None = None, names: tuple[str, ...] | None = None
+) -> list[tuple[str, nav.RunConfig, int]]:
+    """``(ablation name, run config, seed)`` for every ablation the profile runs (or ``names``), and
+    every seed."""
+    return [
+        (name, ablation_config(name, profile), seed)
+        for name in (names or ablation_names(profile))
+        for seed in ablation_seeds(profile)
+    ]
+
+
+def evaluation_jobs(
+    profile: str | None = None, names: tuple[str, ...] | None = None
+) -> list[tuple[str, tuple[nav.EvalJob, int]]]:
+    """E0 (and the claim's extra suites) for every ablation run (or those of ``names``), on the fixed
+    episodes."""
+    episodes = budget("navigation", profile)["sweep_episodes"]
+    jobs = []
+    for ablation, config, seed in ablation_jobs(profile, names):
+        for name in ("E0", *EXTRA_SUITES.get(ablation, ())):
+            env = suite(name, sensor="laser", **_carried(config.env))
+            jobs.append((ablation, (nav.EvalJob(config, seed, name, env, episodes), nav.EVAL_SEED)))
+    return jobs
+
+
+def _carried(env: NavConfig) -> dict:
+    """The training settings that define what the agent observes and how it is scored, which an
+    evaluation suite must keep (the distance feature it was trained on; its reward reading)."""
+    keep = ("distance_feature", "reward_form", "shaping")
+    return {field: getattr(env, field) for field in keep}
+
+
+@dataclass(frozen=True)
+class EvalCurve:
+    """The deterministic evaluations made while training, one row per seed."""
+
+    steps: np.ndarray
+    success: np.ndarray  # (seeds, evaluations)
+
+
+@dataclass(frozen=True)
+class AblationResults:
+    """``evals[(name, suite)]``: one evaluation per seed; ``curves[name]``: the evaluations while training.
+
+    ``stored`` names the ablations read from the stored run (``provenance`` says where it comes from)
+    rather than trained by this build.
+    """
+
+    evals: dict[tuple[str, str], list[nav.Evaluation]]
+    curves: dict[str, EvalCurve]
+    claims: dict[str, str]
+    stored: tuple[str, ...] = ()
+    provenance: str = ""
+
+    @property
+    def names(self) -> list[str]:
+        return list(self.curves)
+
+
+STORED_DIR = Path(__file__).resolve().parent / "stored"
+STORED_ABLATIONS = "navigation-ablations-book"
+STORED_PROFILE = "book"
+
+
+def stored_names() -> tuple[str, ...]:
+    """The ablations the stored run holds: those the ``book`` profile does not train while it builds."""
+    return tuple(name for name in ABLATIONS if name not in ablation_names(STORED_PROFILE))
+
+
+def stored_config() -> dict:
+    """What the stored run runs: each ablation's training run and seed, and its evaluations."""
+    return {
+        "runs": ablation_jobs(STORED_PROFILE, stored_names()),
+        "evaluations": evaluation_jobs(STORED_PROFILE, stored_names()),
+    }
+
+
+def _eval_curve(runs: list[nav.TrainRun]) -> EvalCurve:
+    evaluations = [run.result.evaluations for run in runs]
+    return EvalCurve(np.asarray(evaluations[0]["step"]), np.array([e["success_rate"] for e in evaluations]))
+
+
+def _trained(profile: str | None, names: tuple[str, ...]) -> tuple[dict, dict]:
+    """Train and evaluate the ablations ``names`` (cached): their curves and their evaluations."""
+    jobs = ablation_jobs(profile, names)
+    runs = nav.grouped(
+        [name for name, _, _ in jobs],
+        run_jobs(nav.train_run, [(config, seed) for _, config, seed in jobs], desc="DDPG ablations"),
+    )
+    eval_jobs = evaluation_jobs(profile, names)
+    evals = nav.grouped(
+        [(name, job.suite) for name, (job, _) in eval_jobs],
+        run_jobs(nav.evaluate_run, [job for _, job in eval_jobs], desc="ablation evaluations"),
+    )
+    return {name: _eval_curve(r) for name, r in runs.items()}, evals
+
+
+@register_stored(STORED_ABLATIONS, notebook=NOTEBOOK, config=stored_config, directory=STORED_DIR)
+def stored_ablation_runs() -> dict:
+    """The ablations the book profile does not train while building, trained and evaluated at that
+    profile (five runs of 30,000 steps, one of them at the wider widths: about 20 minutes on two cores)."""
+    warm_cache(
+        [(nav.train_run, config, seed) for _, config, seed in ablation_jobs(STORED_PROFILE, stored_names())],
+        desc="stored ablations",
+    )
+    curves, evals = _trained(STORED_PROFILE, stored_names())
+    return {
+        "curves": {name: {"steps": c.steps, "success": c.success} for name, c in curves.items()},
+        "evals": [
+            {"name": name, "suite": suite, "seeds": [dataclasses.asdict(e) for e in per_seed]}
+            for (name, suite), per_seed in evals.items()
+        ],
+    }
+
+
+def _from_stored(run: StoredRun) -> tuple[dict, dict]:
+    curves = {
+        name: EvalCurve(run.array("curves", name, "steps"), run.array("curves", name, "success"))
+        for name in run.data["curves"]
+    }
+    fields = [f.name for f in dataclasses.fields(nav.Evaluation)]
+    evals = {
+        (e["name"], e["suite"]): [nav.Evaluation(**{f: _restored(s[f]) for f in fields}) for s in e["seeds"]]
+        for e in run.data["evals"]
+    }
+    return curves, evals
+
+
+def _restored(values: list) -> np.ndarray:
+    """A stored per-episode list as the array it was (JSON keeps NaN as ``None``)."""
+    return np.array(values, dtype=float) if any(v is None for v in values) else np.array(values)
+
+
+def ablations(profile: str | None = None) -> AblationResults:
+    """Train and evaluate every ablation the profile runs (cached); under the ``book`` profile, read
+    the others from the stored run."""
+    curves, evals = _trained(profile, ablation_names(profile))
+    stored, provenance = (), ""
+    if current_profile(profile) == STORED_PROFILE and stored_names():
+        run = load(STORED_ABLATIONS)
+        more_curves, more_evals = _from_stored(run)
+        curves, evals, stored, provenance = (
+            {**curves, **more_curves},
+            {**evals, **more_evals},
+            tuple(more_curves),
+            run.describe(),
+        )
+    return AblationResults(
+        evals, curves, {name: claim for name, (claim, _) in ABLATIONS.items()}, stored, provenance
+    )
+
+
+# --- claim C4: the first episodes of training -------------------------------------------------------
+
+#: exploration rules compared by C4: Table 5.1 under the template reading, a true OU process, and
+#: the template with a zero mean for the linear velocity.
+EXPLORATION_RULES: dict[str, dict] = {
+    "template, µ_v = 0.5 (Table 5.1)": {},
+    "true OU, µ_v = 0.5": {"mode": "ou"},
+    "template, µ_v = 0": {"mu": (0.0, 0.0)},
+}
+SLOW = 0.05  # m/s: "stuck" (spec C4)
+
+
+@dataclass(frozen=True)
+class EarlyExploration:
+    """The first ``episodes`` of training under one exploration rule, with an untrained actor.
+
+    ``slow_fraction``: fraction of steps whose executed linear velocity is below 0.05 (normalised
+    units, v_max = 1 m/s); ``outcome``: per episode; ``v``: the executed linear velocities.
+    """
+
+    rule: str
+    slow_fraction: float
+    outcome: np.ndarray
+    steps: np.ndarray
+    v: np.ndarray
+
+    def rate(self, outcome: str) -> float:
+        return float(np.mean(self.outcome == outcome))
+
+
+@dataclass(frozen=True)
+class EarlyConfig:
+    """The first episodes of a training run under one exploration rule (claim C4), played by
+    :func:`early_run`; :func:`early_jobs` makes one per rule and seed, no field has a default."""
+
+    rule: str = setting(
+        MISSING, "REC §9 (C4)", "the exploration rule's name, a key of EXPLORATION_RULES", text=True
+    )
+    noise: NoiseConfig = setting(
+        MISSING,
+        "THESIS Table 5.1 / REC §9 (C4)",
+        "the main run's exploration with the rule's changes",
+        instance=NoiseConfig,
+    )
+    net: NetConfig = setting(
+        MISSING,
+        "REC §5.6",
+        "the main run's networks (the actor stays at its initial weights)",
+        instance=NetConfig,
+    )
+    env: NavConfig = setting(
+        MISSING,
+        "THESIS §5.2.3 / REC §3.6",
+        "the main run's training world, thesis reset rules",
+        instance=NavConfig,
+    )
+    episodes: int = setting(
+        MISSING,
+        "REC §9 (C4)",
+        "episodes played from the start of training (the profile's early_episodes)",
+        integer=True,
+        low=1,
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+
+EarlyConfig.__doc__ = parameters_docstring(EarlyConfig)
+
+
+def early_run(config: EarlyConfig, seed: int) -> EarlyExploration:
+    """Play the first ``episodes`` of a training run (thesis reset rules, epsilon decaying per
+    episode) with the actor at its initial weights: before the warm-up ends nothing is learned."""
+    seed_everything(seed)
+    actor = Actor(config.net)
+    policy = actor_policy(actor.eval())
+    explore = Exploration(config.noise, np.random.default_rng(seed))
+    env = MaplessNavEnv(config.env)
+    low, high = env.action_space.low, env.action_space.high
+    obs, _ = env.reset(seed=seed)
+    outcomes, steps, velocities = [], [], []
+    for episode in range(config.episodes):
+        explore.reset()
+        eps = epsilon_at(config.noise, episode=episode, step=0)
+        n = 0
+        while True:
+            action = np.clip(explore(policy(obs[None])[0], eps), low, high)
+            velocities.append(float(action[0]))
+            obs, _, terminated, truncated, info = env.step(action.astype(np.float32))
+            n += 1
+            if terminated or truncated:
+                break
+        outcomes.append(info["outcome"])
+        steps.append(n)
+        obs, _ = env.reset()
+    v = np.array(velocities)
+    return EarlyExploration(config.rule, float(np.mean(v < SLOW)), np.array(outcomes), np.array(steps), v)
+
+
+def early_jobs(profile: str | None = None) -> list[tuple[EarlyConfig, int]]:
+    base = nav.run_config(profile)
+    episodes = budget("navigation", profile)["early_episodes"]
+    return [
+        (
+            EarlyConfig(
+                rule, dataclasses.replace(base.agent.noise, **changes), base.agent.net, base.env, episodes
+            ),
+            seed,
+        )
+        for rule, changes in EXPLORATION_RULES.items()
+        for seed in spawn_seeds(ABLATION_SEED, 3)
+    ]
+
+
+def early_exploration(profile: str | None = None) -> dict[str, list[EarlyExploration]]:
+    """Claim C4: slow steps and time-outs in the first episodes, per exploration rule and seed."""
+    jobs = early_jobs(profile)
+    return nav.grouped(
+        [config.rule for config, _ in jobs], run_jobs(early_run, jobs, desc="early exploration")
+    )
+
+
+def precompute_calls(profile: str | None = None) -> list:
+    """The training calls of this module, for the Part's :func:`navigation.precompute`."""
+    calls = [(nav.train_run, config, seed) for _, config, seed in ablation_jobs(profile)]
+    return sorted(calls, key=lambda call: -call[1].agent.net.width)  # the wider (slower) runs first

@@ -1,0 +1,651 @@
+"""Thesis 001 ch. 5, reconstructed: DDPG trained in the 2-D world, then evaluated without retraining.
+
+The thesis's training results (sec. 5.2.6) and its whole evaluation phase (sec. 5.3: a 3-D simulator,
+then the real robot) are missing from the source, so this module runs the protocol the spec
+reconstructs (``../shared/specs/navigation.md`` sec. 5.5-5.7 and 8.1; every value there is REC):
+
+- :func:`train_run`: one DDPG run (Algorithm 1 of thesis 001) on ``thesis_lib/MaplessNav-v0`` with
+  the laser or the depth camera, the budget of the profile, and a deterministic evaluation on fixed
+  episodes every ``eval_every`` steps (spec sec. 5.7);
+- :func:`evaluate_run`: a trained actor, deterministic and in eval mode, on one evaluation suite
+  (E0 nominal, E1 the "3-D dynamics" stand-in, E2 sensor realism, E3 the "real robot" stand-in,
+  E4 larger arenas), 200 fixed-seed episodes each in the book profile;
+- the figures of the training and evaluation notebooks, registered under ``navigation/...``.
+
+The ablations of the design choices live in :mod:`thesis_lib.navigation.ablation`, the
+deployment mirror (ONNX, the ROS-like node) in :mod:`thesis_lib.navigation.deployment`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import MISSING, dataclass
+
+import numpy as np
+
+from thesis_lib.core.config import parameters_docstring, setting, validate
+from thesis_lib.core.profiles import budget
+from thesis_lib.core.runner import run_jobs
+from thesis_lib.core.seeding import spawn_seeds
+from thesis_lib.navigation.ddpg import DDPGConfig, DDPGResult, NetConfig, NoiseConfig, train
+from thesis_lib.navigation.env import MaplessNavEnv, NavConfig, suite
+from thesis_lib.navigation.sb3 import ALGOS as SB3_ALGOS
+from thesis_lib.navigation.sb3 import train_sb3
+from thesis_lib.rl.rollout import run_episodes
+
+BASE_SEED = 2018
+EVAL_SEED = 5_300  # the fixed episodes of every evaluation suite (thesis sec. 5.3 is missing; REC)
+SENSORS: tuple[str, ...] = ("laser", "depth")
+#: The suites of spec sec. 8.1 that every trained agent is evaluated on.
+EVAL_SUITES: tuple[str, ...] = ("E0", "E1", "E2", "E3", "E4-40", "E4-60")
+OUTCOMES: tuple[str, ...] = ("goal", "collision", "timeout")
+
+NOTEBOOK_TRAINING = "notebooks/navigation/training.md"
+NOTEBOOK_EVALUATION = "notebooks/navigation/evaluation.md"
+
+
+# --- configuration ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """One training run: the training world, the agent, and the evaluation done while it trains.
+
+    ``env`` and ``agent`` have no default: :func:`run_config` makes them for a profile (spec sec. 5.6:
+    the ``book`` profile keeps the thesis's topology at reduced widths).
+    """
+
+    env: NavConfig = setting(
+        MISSING,
+        "THESIS §5.2.3 / REC §3.6",
+        'the training world: E0 with the thesis\'s reset rules (reset_mode="thesis")',
+        instance=NavConfig,
+    )
+    agent: DDPGConfig = setting(
+        MISSING,
+        "REC §5.6",
+        "the agent, with the network widths and the step budget of the profile",
+        instance=DDPGConfig,
+    )
+    label: str = setting(
+        "laser", "REC (the book's choice)", "the run's name in progress bars and figures", text=True
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+
+RunConfig.__doc__ = parameters_docstring(RunConfig)
+
+
+def run_config(
+    profile: str | None = None,
+    *,
+    sensor: str = "laser",
+    label: str | None = None,
+    env: dict | None = None,
+    agent: dict | None = None,
+    net: dict | None = None,
+    noise: dict | None = None,
+    steps: int | None = None,
+) -> RunConfig:
+    """The training run of ``profile`` for ``sensor``, with optional changes for an ablation.
+
+    ``env``, ``agent``, ``net`` and ``noise`` are field changes of :class:`NavConfig`,
+    :class:`DDPGConfig`, :class:`NetConfig` and :class:`NoiseConfig`; ``steps`` overrides the
+    profile's number of env steps.
+    """
+    if sensor not in SENSORS:
+        raise ValueError(f"sensor must be one of {SENSORS}, got {sensor!r}")
+    b = budget("navigation", profile)
+    net_config = NetConfig(width=b["width"], branch_width=b["branch_width"], **(net or {}))
+    agent_config = DDPGConfig(
+        net=net_config,
+        noise=NoiseConfig(**(noise or {})),
+        batch_size=b["batch_size"],
+        warmup=b["warmup"],
+        total_steps=steps or b["train_steps"],
+        eval_every=b["eval_every"],
+        eval_episodes=b["eval_episodes"],
+        **(agent or {}),
+    )
+    return RunConfig(
+        env=NavConfig(sensor=sensor, reset_mode="thesis", **(env or {})),
+        agent=agent_config,
+        label=label or sensor,
+    )
+
+
+def training_jobs(profile: str | None = None) -> list[tuple[RunConfig, int]]:
+    """The main training runs: each sensor under the profile's seeds."""
+    seeds = spawn_seeds(BASE_SEED, budget("navigation", profile)["seeds"])
+    return [(run_config(profile, sensor=sensor), seed) for sensor in SENSORS for seed in seeds]
+
+
+# --- training ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TrainRun:
+    """A finished training run: the DDPG result (logs and actor weights) and its wall-clock time."""
+
+    config: RunConfig
+    seed: int
+    result: DDPGResult
+    wall_time_s: float
+
+
+def train_run(config: RunConfig, seed: int) -> TrainRun:
+    """Train DDPG (Algorithm 1, thesis 001) in the 2-D world of ``config.env`` from ``seed``."""
+    start = time.perf_counter()
+    env = MaplessNavEnv(config.env)
+    result = train(
+        env,
+        config.agent,
+        seed=seed,
+        eval_env=lockstep_envs(config.env, config.agent.eval_episodes),
+        progress_desc=f"DDPG {config.label} (seed {seed})",
+    )
+    return TrainRun(config, seed, result, time.perf_counter() - start)
+
+
+def trained(config: RunConfig, seed: int) -> TrainRun:
+    """The run ``(config, seed)``, from the cache when it was computed before."""
+    return run_jobs(train_run, [(config, seed)], n_jobs=1, desc=f"DDPG {config.label}")[0]
+
+
+def main_run(profile: str | None = None, sensor: str = "laser") -> TrainRun:
+    """The first seed's main training run of ``sensor`` under ``profile`` (cached)."""
+    config, seed = next(job for job in training_jobs(profile) if job[0].env.sensor == sensor)
+    return trained(config, seed)
+
+
+# --- evaluation -------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Per-episode results of a deterministic policy on fixed-seed episodes of one env setting.
+
+    Arrays have one entry per episode. ``path_ratio`` is the path length over the straight-line
+    start-to-target distance (goals only, else NaN); clearances are the minimum range readings in
+    metres; ``unsensed`` marks episodes where the robot touched an obstacle with no beam under the
+    1 m rule (claim C10), ``contact`` any physical contact. ``mean_linear`` and ``mean_turn`` are the
+    episode's means of the commanded linear action and of the absolute angular action (units of
+    ``v_max`` and ``omega_max``): they tell a robot that stands still from one that circles.
+    """
+
+    outcome: np.ndarray
+    steps: np.ndarray
+    ret: np.ndarray
+    start_distance: np.ndarray
+    path_ratio: np.ndarray
+    min_clearance: np.ndarray
+    mean_clearance: np.ndarray
+    unsensed: np.ndarray
+    contact: np.ndarray
+    mean_linear: np.ndarray
+    mean_turn: np.ndarray
+
+    def rate(self, outcome: str) -> float:
+        """Fraction of episodes that ended in ``outcome`` (goal, collision or timeout)."""
+        if outcome not in OUTCOMES:
+            raise ValueError(f"outcome must be one of {OUTCOMES}, got {outcome!r}")
+        return float(np.mean(self.outcome == outcome))
+
+    @property
+    def success(self) -> float:
+        return self.rate("goal")
+
+    @property
+    def mean_path_ratio(self) -> float:
+        """Mean path length over the straight-line distance, over the goal episodes (NaN without one)."""
+        return float(np.nanmean(self.path_ratio)) if np.isfinite(self.path_ratio).any() else float("nan")
+
+
+#: Episodes of an evaluation played side by side, one env each (:mod:`thesis_lib.rl.rollout`).
+LANES = 100
+
+
+def lockstep_envs(env_config: NavConfig, episodes: int) -> list[MaplessNavEnv]:
+    """``min(episodes, LANES)`` envs of ``env_config`` with full resets, to evaluate a policy in lockstep."""
+    return [
+        MaplessNavEnv(dataclasses.replace(env_config, reset_mode="full")) for _ in range(min(episodes, LANES))
+    ]
+
+
+def evaluate_policy(policy, env_config: NavConfig, *, episodes: int, seed: int) -> Evaluation:
+    """Run ``policy`` (observations ``(B, 18)`` -> actions ``(B, 2)``) on ``episodes`` fixed episodes.
+
+    Every episode starts from a full reset with its own seed (spawned from ``seed``), so two policies
+    evaluated with the same ``seed`` meet the same layouts, starts and targets. Up to ``LANES``
+    episodes run in lockstep, the policy called once per step on all of them.
+    """
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    clearances: list[list[float]] = [[] for _ in range(episodes)]
+    actions: list[list[np.ndarray]] = [[] for _ in range(episodes)]
+    unsensed, contact = np.zeros(episodes, dtype=bool), np.zeros(episodes, dtype=bool)
+
+    def on_step(index: int, action: np.ndarray, reward: float, info: dict) -> None:
+        clearances[index].append(float(info["min_range"]))
+        actions[index].append(action)
+        unsensed[index] |= bool(info["unsensed_contact"])
+        contact[index] |= bool(info["physical_contact"])
+
+    played = run_episodes(
+        policy,
+        lockstep_envs(env_config, episodes),
+        spawn_seeds(seed, episodes),
+        reset_options={"mode": "full"},
+        on_step=on_step,
+    )
+    outcomes = [e.final_info["outcome"] for e in played]
+    start = np.array([float(e.reset_info["d"]) for e in played])
+    ratio = np.array(
+        [
+            float(e.final_info["path_length"]) / d if o == "goal" else np.nan
+            for e, o, d in zip(played, outcomes, start)
+        ]
+    )
+    return Evaluation(
+        np.array(outcomes),
+        np.array([e.final_info["steps"] for e in played]),
+        np.array([e.total_reward for e in played]),
+        start,
+        ratio,
+        np.array([min(c) for c in clearances]),
+        np.array([np.mean(c) for c in clearances]),
+        unsensed,
+        contact,
+        np.array([np.mean(np.array(a)[:, 0]) for a in actions]),
+        np.array([np.mean(np.abs(np.array(a)[:, 1])) for a in actions]),
+    )
+
+
+@dataclass(frozen=True)
+class EvalJob:
+    """Evaluate the actor of run ``(run, run_seed)`` on ``env`` (suite ``suite``) for ``episodes``
+    episodes."""
+
+    run: RunConfig
+    run_seed: int
+    suite: str
+    env: NavConfig
+    episodes: int
+
+
+def evaluate_run(job: EvalJob, seed: int) -> Evaluation:
+    """The trained actor of ``job.run`` on ``job.env``, deterministic and in eval mode (spec 3.4)."""
+    policy = trained(job.run, job.run_seed).result.policy()
+    return evaluate_policy(policy, job.env, episodes=job.episodes, seed=seed)
+
+
+def suite_config(run: RunConfig, name: str) -> NavConfig:
+    """Suite ``name`` (spec sec. 8.1) for the sensor the run was trained with."""
+    return suite(name, sensor=run.env.sensor)
+
+
+def evaluation_jobs(profile: str | None = None) -> list[tuple[EvalJob, int]]:
+    """Every main run on every suite, on the same fixed episodes."""
+    episodes = budget("navigation", profile)["suite_episodes"]
+    return [
+        (EvalJob(run, seed, name, suite_config(run, name), episodes), EVAL_SEED)
+        for run, seed in training_jobs(profile)
+        for name in EVAL_SUITES
+    ]
+
+
+def evaluations(profile: str | None = None) -> dict[tuple[str, str], list[Evaluation]]:
+    """``{(sensor, suite): [evaluation per seed]}`` for the main runs."""
+    jobs = evaluation_jobs(profile)
+    return grouped(
+        [(job.run.label, job.suite) for job, _ in jobs],
+        run_jobs(evaluate_run, jobs, desc="evaluation suites"),
+    )
+
+
+# --- training curves (figures R1-R6 of the spec) ----------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TrainingCurves:
+    """Per-episode logs of several runs, averaged in bins of env steps so seeds can be compared.
+
+    ``values[key]`` has shape ``(n_runs, n_bins)``: the mean of the per-episode log ``key`` over the
+    episodes that ended in each bin of ``edges`` (carried forward where a bin saw no episode end).
+    ``rates[outcome]`` is the fraction of those episodes that ended in ``outcome``;
+    ``eval_steps`` and ``eval_success`` are the deterministic evaluations made during training.
+    """
+
+    label: str
+    edges: np.ndarray
+    values: dict[str, np.ndarray]
+    rates: dict[str, np.ndarray]
+    eval_steps: np.ndarray
+    eval_success: np.ndarray
+    eval_collision: np.ndarray
+    seeds: tuple[int, ...]
+    episodes: tuple[int, ...]
+    wall_time_s: tuple[float, ...]
+
+    @property
+    def centres(self) -> np.ndarray:
+        return 0.5 * (self.edges[1:] + self.edges[:-1])
+
+
+CURVE_KEYS: tuple[str, ...] = ("return", "steps", "critic_loss", "mean_q", "epsilon", "mean_abs_noise")
+
+
+def _binned(bins: np.ndarray, values: np.ndarray, n_bins: int) -> np.ndarray:
+    out = np.full(n_bins, np.nan)
+    for b in range(n_bins):
+        chosen = values[(bins == b) & np.isfinite(values)]
+        if chosen.size:
+            out[b] = chosen.mean()
+    for b in range(1, n_bins):  # carry the last value through bins where no episode ended
+        if np.isnan(out[b]):
+            out[b] = out[b - 1]
+    return out
+
+
+def training_curves(runs: list[TrainRun], *, n_bins: int = 30) -> TrainingCurves:
+    """Bin the episode logs of ``runs`` (same config, several seeds) by env steps."""
+    if not runs:
+        raise ValueError("runs must not be empty")
+    total = runs[0].config.agent.total_steps
+    edges = np.linspace(0, total, n_bins + 1)
+    values: dict[str, list[np.ndarray]] = {key: [] for key in CURVE_KEYS}
+    rates: dict[str, list[np.ndarray]] = {outcome: [] for outcome in OUTCOMES}
+    for run in runs:
+        episodes = run.result.episodes
+        bins = np.clip(np.searchsorted(edges, episodes["global_step"], side="left") - 1, 0, n_bins - 1)
+        for key in CURVE_KEYS:
+            values[key].append(_binned(bins, np.asarray(episodes[key], dtype=float), n_bins))
+        for outcome in OUTCOMES:
+            rates[outcome].append(_binned(bins, (episodes["outcome"] == outcome).astype(float), n_bins))
+    evaluations = [run.result.evaluations for run in runs]
+    return TrainingCurves(
+        label=runs[0].config.label,
+        edges=edges,
+        values={k: np.array(v) for k, v in values.items()},
+        rates={k: np.array(v) for k, v in rates.items()},
+        eval_steps=np.asarray(evaluations[0]["step"]),
+        eval_success=np.array([e["success_rate"] for e in evaluations]),
+        eval_collision=np.array([e["collision_rate"] for e in evaluations]),
+        seeds=tuple(run.seed for run in runs),
+        episodes=tuple(len(run.result.episodes["episode"]) for run in runs),
+        wall_time_s=tuple(run.wall_time_s for run in runs),
+    )
+
+
+def grouped(keys, results) -> dict:
+    """``{key: [results with that key, in order]}``: the per-seed results of a sweep, by setting."""
+    table: dict = {}
+    for key, result in zip(keys, results):
+        table.setdefault(key, []).append(result)
+    return table
+
+
+def main_runs(profile: str | None = None) -> dict[str, list[TrainRun]]:
+    """``{sensor: [run per seed]}`` of the main training runs."""
+    jobs = training_jobs(profile)
+    return grouped([config.label for config, _ in jobs], run_jobs(train_run, jobs, desc="DDPG main runs"))
+
+
+def training(profile: str | None = None) -> dict[str, TrainingCurves]:
+    """Figures R1-R6 of the spec (sec. 7; thesis sec. 5.2.6 is missing): laser and depth runs."""
+    return {label: training_curves(runs) for label, runs in main_runs(profile).items()}
+
+
+# --- evaluation suites (R8), trajectories (R7), robustness (R9), larger arenas (R10) ---------------
+
+
+def suites(profile: str | None = None) -> dict[tuple[str, str], list[Evaluation]]:
+    """Figure R8 of the spec (thesis sec. 5.3.1 is missing): every main run on every suite."""
+    return evaluations(profile)
+
+
+#: REC thresholds that name how a time-out happened, on the episode's mean commands: below
+#: ``STILL`` (linear) the robot stayed in place (turning on the spot or not); otherwise, above
+#: ``CIRCLING`` (absolute angular) it drove in tight circles; else it wandered.
+STILL = 0.05
+CIRCLING = 0.8
+TIMEOUT_KINDS: tuple[str, ...] = ("stayed in place", "circled", "wandered")
+
+
+def timeout_kinds(evals: list[Evaluation]) -> dict[str, float]:
+    """How the time-outs of ``evals`` (pooled) happened: fractions of them per :data:`TIMEOUT_KINDS`
+    (NaN when there is no time-out)."""
+    linear = np.concatenate([e.mean_linear[e.outcome == "timeout"] for e in evals])
+    turn = np.concatenate([e.mean_turn[e.outcome == "timeout"] for e in evals])
+    if linear.size == 0:
+        return dict.fromkeys(TIMEOUT_KINDS, np.nan)
+    still = linear < STILL
+    circled = ~still & (turn > CIRCLING)
+    return dict(
+        zip(TIMEOUT_KINDS, (float(still.mean()), float(circled.mean()), float((~still & ~circled).mean())))
+    )
+
+
+@dataclass(frozen=True)
+class Behaviour:
+    """The E0 evaluations of the main runs by sensor, and the thresholds of :func:`timeout_kinds`."""
+
+    groups: dict[str, list[Evaluation]]
+    still: float = STILL
+    circling: float = CIRCLING
+
+
+def behaviour(profile: str | None = None) -> Behaviour:
+    """Each main run's E0 episodes (the suite evaluation, no new rollouts), by sensor: the mean
+    commands of every episode and how it ended, to see how an agent that does not reach the
+    target fails."""
+    table = evaluations(profile)
+    return Behaviour({sensor: table[(sensor, "E0")] for sensor in SENSORS})
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """One evaluation episode drawn top-down: the layout, the path and how it ended."""
+
+    arena_size: float
+    obstacles: tuple[np.ndarray, ...]
+    target: np.ndarray
+    path: np.ndarray
+    outcome: str
+
+
+@dataclass(frozen=True)
+class TrajectoryJob:
+    run: RunConfig
+    run_seed: int
+    suite: str
+    episodes: int
+
+
+def trajectory_run(job: TrajectoryJob, seed: int) -> list[Trajectory]:
+    """The paths of the trained policy on the first ``episodes`` fixed episodes of ``job.suite``."""
+    policy = trained(job.run, job.run_seed).result.policy()
+    env = MaplessNavEnv(suite_config(job.run, job.suite))
+    paths = []
+    for episode_seed in spawn_seeds(seed, job.episodes):
+        obs, _ = env.reset(seed=episode_seed, options={"mode": "full"})
+        obstacles, target = tuple(np.array(p) for p in env.obstacle_polygons), np.array(env.target)
+        while True:
+            obs, _, terminated, truncated, info = env.step(policy(obs[None])[0])
+            if terminated or truncated:
+                break
+        paths.append(
+            Trajectory(env.config.arena_size, obstacles, target, np.array(env.trajectory), info["outcome"])
+        )
+    return paths
+
+
+def trajectories(profile: str | None = None, suite_name: str = "E0") -> list[Trajectory]:
+    """Figure R7 of the spec: the first laser run on six fixed episodes (the same as every suite's first)."""
+    config, seed = training_jobs(profile)[0]
+    return run_jobs(
+        trajectory_run, [(TrajectoryJob(config, seed, suite_name, 6), EVAL_SEED)], desc="trajectories"
+    )[0]
+
+
+#: R9: multiples of the E2 sensor noise, and observation latencies in control steps.
+NOISE_SCALES: tuple[float, ...] = (0.0, 1.0, 2.0, 4.0, 8.0)
+LATENCIES: tuple[int, ...] = (0, 1, 2, 4)
+
+
+def noisy(config: NavConfig, scale: float) -> NavConfig:
+    """``config`` with ``scale`` times the E2 laser noise (spec sec. 8.1): range noise, dropout, jitter."""
+    e2 = suite("E2", sensor=config.sensor)
+    return dataclasses.replace(
+        config,
+        range_noise_const=scale * e2.range_noise_const,
+        range_noise_prop=scale * e2.range_noise_prop,
+        range_noise_quad=scale * e2.range_noise_quad,
+        range_dropout=min(1.0, scale * e2.range_dropout),
+        beam_jitter_deg=scale * e2.beam_jitter_deg,
+        range_quantum=e2.range_quantum if scale > 0 else 0.0,
+    )
+
+
+@dataclass(frozen=True)
+class Robustness:
+    """Success of the first laser run against sensor noise and against observation latency."""
+
+    noise_scales: tuple[float, ...]
+    noise: list[Evaluation]
+    latencies: tuple[int, ...]
+    latency: list[Evaluation]
+
+
+def robustness(profile: str | None = None) -> Robustness:
+    """Figure R9 of the spec: the first laser run, E0 layouts, one realism knob turned at a time."""
+    config, seed = training_jobs(profile)[0]
+    episodes = budget("navigation", profile)["sweep_episodes"]
+    e0 = suite("E0", sensor="laser")
+    envs = [noisy(e0, k) for k in NOISE_SCALES] + [
+        dataclasses.replace(e0, obs_latency=(k, k)) for k in LATENCIES
+    ]
+    names = [f"noise x{k:g}" for k in NOISE_SCALES] + [f"latency {k}" for k in LATENCIES]
+    results = run_jobs(
+        evaluate_run,
+        [(EvalJob(config, seed, name, env, episodes), EVAL_SEED) for name, env in zip(names, envs)],
+        desc="robustness",
+    )
+    return Robustness(NOISE_SCALES, results[: len(NOISE_SCALES)], LATENCIES, results[len(NOISE_SCALES) :])
+
+
+# --- the stable-baselines3 reference ---------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SB3Config:
+    """stable-baselines3's DDPG on the training env, with the main run's budget and width.
+
+    Not in the thesis or the spec: a calibration of the library's agent against an established
+    implementation. No field has a default; :func:`sb3_config` takes them from the profile.
+    """
+
+    env: NavConfig = setting(
+        MISSING, "REC (the book's choice)", "the main laser run's training world", instance=NavConfig
+    )
+    algo: str = setting(
+        MISSING,
+        "REC (the book's choice)",
+        'stable-baselines3\'s algorithm ("ddpg": the reference)',
+        choices=SB3_ALGOS,
+    )
+    total_steps: int = setting(
+        MISSING, "REC §5.6", "environment steps (the main run's budget)", integer=True, low=1
+    )
+    width: int = setting(
+        MISSING,
+        "REC §5.6",
+        "units of both hidden layers of the MLP actor and critic (the main run's width)",
+        integer=True,
+        low=1,
+    )
+    batch_size: int = setting(MISSING, "REC §5.6", "minibatch size (the main run's)", integer=True, low=1)
+    learning_starts: int = setting(
+        MISSING,
+        "REC §5.5",
+        "transitions before the first update (the main run's warm-up)",
+        integer=True,
+        low=0,
+    )
+    eval_episodes: int = setting(
+        MISSING,
+        "REC §8.1",
+        "fixed E0 episodes that score the trained policy (the suites' count)",
+        integer=True,
+        low=1,
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+
+SB3Config.__doc__ = parameters_docstring(SB3Config)
+
+
+@dataclass(frozen=True)
+class SB3Run:
+    episodes: dict[str, np.ndarray]
+    e0: Evaluation
+    wall_time_s: float
+
+
+def sb3_run(config: SB3Config, seed: int) -> SB3Run:
+    result = train_sb3(
+        MaplessNavEnv(config.env),
+        algo=config.algo,
+        total_steps=config.total_steps,
+        width=config.width,
+        seed=seed,
+        learning_starts=config.learning_starts,
+        batch_size=config.batch_size,
+    )
+    e0 = evaluate_policy(
+        result.policy(), suite("E0", sensor=config.env.sensor), episodes=config.eval_episodes, seed=EVAL_SEED
+    )
+    return SB3Run(result.episodes, e0, result.wall_time_s)
+
+
+def sb3_config(profile: str | None = None) -> SB3Config:
+    b = budget("navigation", profile)
+    return SB3Config(
+        env=run_config(profile).env,
+        algo="ddpg",
+        total_steps=b["train_steps"],
+        width=b["width"],
+        batch_size=b["batch_size"],
+        learning_starts=b["warmup"],
+        eval_episodes=b["suite_episodes"],
+    )
+
+
+@dataclass(frozen=True)
+class Reference:
+    """The main laser runs and stable-baselines3's DDPG with the same budget, on the same E0 episodes."""
+
+    ours: TrainingCurves
+    ours_e0: list[Evaluation]
+    sb3: SB3Run
+    sb3_binned_return: np.ndarray
+    sb3_binned_goal: np.ndarray
+
+
+def sb3_reference(profile: str | None = None) -> Reference:
+    sb3 = run_jobs(sb3_run, [(sb3_config(profile), BASE_SEED)], desc="SB3 DDPG")[0]
+    ours = training(profile)["laser"]
+    n_bins = len(ours.edges) - 1
+    bins = np.clip(np.searchsorted(ours.edges, sb3.episodes["global_step"], side="left") - 1, 0, n_bins - 1)
+    return Reference(
+        ours,
+        evaluations(profile)[("laser", "E0")],
+        sb3,
+        _binned(bins, np.asarray(sb3.episodes["return"], float), n_bins),
+        _binned(bins, (np.asarray(sb3.episodes["outcome"]) == "goal").astype(float), n_bins),
+    )

@@ -1,0 +1,463 @@
+"""Part II's claims ledger (C1-C15, spec sec. 9), judged from the runs of every experiment module of
+the Part, and :func:`precompute`, which starts every run of the Part, two processes at a time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from thesis_lib.core.claims import ClaimRecord, Verdict, judge
+from thesis_lib.core.profiles import current_profile
+from thesis_lib.core.runner import warm_cache
+from thesis_lib.core.stats import rate_interval
+from thesis_lib.navigation import ablation as ab
+from thesis_lib.navigation import ablation as navigation_ablation
+from thesis_lib.navigation import deployment as navigation_deploy
+from thesis_lib.navigation import discrete as navigation_discrete
+from thesis_lib.navigation.ddpg import Actor, Critic, NetConfig, parameter_counts
+from thesis_lib.navigation.experiments import (
+    BASE_SEED,
+    SENSORS,
+    Evaluation,
+    evaluate_run,
+    evaluation_jobs,
+    evaluations,
+    sb3_config,
+    sb3_run,
+    train_run,
+    training,
+    training_jobs,
+)
+
+# --- the whole Part, precomputed ---------------------------------------------------------------------
+
+
+def precompute(profile: str | None = None) -> int:
+    """Train every agent of the Part side by side (one process per core) and cache the runs.
+
+    Longest first: the wider ablation, the main runs, the other ablations, stable-baselines3, the
+    discrete-action DQN of C14; then the evaluations. Returns how many runs were computed.
+    """
+    ablation_calls = navigation_ablation.precompute_calls(profile)
+    calls = [
+        *ablation_calls[:1],
+        *((train_run, c, s) for c, s in training_jobs(profile)),
+        *ablation_calls[1:],
+        (sb3_run, sb3_config(profile), BASE_SEED),
+        *((navigation_discrete.dqn_run, c, s) for c, s in navigation_discrete.jobs(profile)),
+    ]
+    done = warm_cache(calls, desc="Part II training")
+    eval_calls = [(evaluate_run, job, seed) for job, seed in evaluation_jobs(profile)]
+    eval_calls += [
+        (evaluate_run, job, seed) for _, (job, seed) in navigation_ablation.evaluation_jobs(profile)
+    ]
+    return done + warm_cache(eval_calls, desc="Part II evaluations")
+
+
+# --- the claims ledger C1-C15 (spec sec. 9) ----------------------------------------------------------
+
+NOTEBOOK_CLAIMS = "notebooks/navigation/conclusions.md"
+MISSING = "n/a (missing from source)"
+#: the success rate on E0 that the ledger calls "learned map-less navigation" (REC: the thesis
+#: reports no rate).
+LEARNED = 0.5
+
+
+def _mean(values) -> float:
+    values = [v for v in values if np.isfinite(v)]
+    return float(np.mean(values)) if values else float("nan")
+
+
+def _success(evals: list[Evaluation]) -> float:
+    return _mean([e.success for e in evals])
+
+
+def learned_verdict(m: tuple[float, float, float]) -> Verdict:
+    """E0 success >= 0.5: confirmed; the evaluation goal rate rose by 0.1 or more while training:
+    partly (learning, not yet navigation, within the budget); otherwise refuted within the budget."""
+    success, first, last = m
+    if success >= LEARNED:
+        return Verdict.CONFIRMED
+    return Verdict.PARTLY if last - first >= 0.1 else Verdict.REFUTED
+
+
+def c12_verdict(m: dict) -> Verdict:
+    """C12: parity below 1e-5 or within twice the float32 rounding of the actor itself; fp16 weights
+    and activations change the E0 success rate by 5 points at most; the p99 latency of every engine
+    a tenth of the 200 ms control period or less. All three: confirmed; some: partly."""
+    parity = m["parity_max"] < m["parity_target"] or m["parity_max"] <= 2 * m["noise_floor"]
+    fp16 = abs(m["success_change_fp16"]) <= 0.05
+    latency = m["p99_max_ms"] <= 0.1 * m["control_period_ms"]
+    return _relative_verdict(int(parity) + int(fp16) + int(latency), 3)
+
+
+def c12_text(m: dict) -> str:
+    p99 = ", ".join(f"{engine} {ms:.2f} ms" for engine, ms in m["p99_ms"].items())
+    return (
+        f"ONNX parity {m['parity_max']:.1e} (float32 rounding of torch itself {m['noise_floor']:.1e}); fp16 "
+        f"max action change {m['fp16_max_deviation']:.1e}, E0 success {m['success_torch']:.0%} (torch) / "
+        f"{m['success_onnx']:.0%} (ONNX) / {m['success_fp16']:.0%} (fp16) over {m['episodes']} episodes; "
+        f"p99 {p99}"
+    )
+
+
+def c14_verdict(m: tuple[float, float, float, float]) -> Verdict:
+    """C14 from (DDPG success, DQN success, DDPG path ratio, DQN path ratio): continuous control is
+    borne out by as many goals as the discrete agent, and by paths no longer than its where both
+    reach goals (a path ratio of an agent with no goal does not count)."""
+    success = int(m[0] >= m[1])
+    if not (np.isfinite(m[2]) and np.isfinite(m[3])):
+        return (
+            Verdict.NOT_TESTABLE
+            if m[0] == m[1] == 0
+            else Verdict.CONFIRMED
+            if m[0] > m[1]
+            else Verdict.REFUTED
+        )
+    return _relative_verdict(success + int(m[2] <= m[3]), 2)
+
+
+def success_interval(evals: list[Evaluation]) -> tuple[float, float, float]:
+    """The goal rate of ``evals`` (one per seed) and its 95% interval (:func:`stats.rate_interval`)."""
+    return rate_interval(np.array([e.success for e in evals]), len(evals[0].outcome))
+
+
+def separated_verdict(m: tuple[tuple[float, float, float], tuple[float, float, float]]) -> Verdict:
+    """A claim that setting A succeeds more often than setting B, from their (rate, low, high): confirmed
+    or refuted only when the two 95% intervals are disjoint; where they overlap, the runs cannot tell."""
+    (a, a_low, a_high), (b, b_low, b_high) = m
+    if a_low > b_high:
+        return Verdict.CONFIRMED
+    if b_low > a_high:
+        return Verdict.REFUTED
+    return Verdict.NOT_TESTABLE
+
+
+def separated_text(m: tuple[tuple[float, float, float], ...]) -> str:
+    """``"3% (1%-8%)"``-style rates, and whether the intervals overlap."""
+    rates = " vs ".join(f"{r:.0%} ({low:.0%}-{high:.0%})" for r, low, high in m)
+    tell = (
+        "overlap, so these runs cannot tell the settings apart"
+        if separated_verdict(m) is Verdict.NOT_TESTABLE
+        else "are disjoint"
+    )
+    return f"{rates}; the 95% intervals {tell}"
+
+
+def _relative_verdict(better: int, of: int) -> Verdict:
+    return Verdict.CONFIRMED if better == of else Verdict.PARTLY if better else Verdict.REFUTED
+
+
+def claims(profile: str | None = None) -> list[ClaimRecord]:
+    """Claims C1-C15 of thesis 001 (spec sec. 9), measured under ``profile``."""
+    profile = current_profile(profile)
+    curves, table = training(profile), evaluations(profile)
+    abl, early = ab.ablations(profile), ab.early_exploration(profile)
+    discrete = navigation_discrete.discrete_runs(profile)
+    n_seeds, n_ablation = len(curves["laser"].seeds), len(abl.evals[("baseline", "E0")])
+    counts = (parameter_counts(Actor(NetConfig()))[2], parameter_counts(Critic(NetConfig()))[2])
+    finite = all(np.isfinite(c.values["critic_loss"][:, -1]).all() for c in curves.values())
+
+    def learned(sensor: str) -> tuple[float, float, float]:
+        c = curves[sensor]
+        return (
+            _success(table[(sensor, "E0")]),
+            float(c.eval_success[:, 0].mean()),
+            float(c.eval_success[:, -1].mean()),
+        )
+
+    def e0(name: str, stat) -> float:
+        return _mean([stat(e) for e in abl.evals[(name, "E0")]])
+
+    def slow(rule: str) -> float:
+        return _mean([r.slow_fraction for r in early[rule]])
+
+    def timeouts(rule: str) -> float:
+        return _mean([r.rate("timeout") for r in early[rule]])
+
+    template, mu0 = "template, µ_v = 0.5 (Table 5.1)", "template, µ_v = 0"
+    eps_last = float(np.mean(curves["laser"].values["epsilon"][:, -1]))
+    e4 = {
+        name: _mean([_success(abl.evals[(name, s)]) for s in ("E4-40", "E4-60")])
+        for name in ("baseline", "raw distance")
+    }
+    unsensed = {
+        sensor: _mean([e.unsensed.mean() for s in ("E0", "E1") for e in table[(sensor, s)]])
+        for sensor in SENSORS
+    }
+    transfer = {
+        s: _mean([_success(table[(sensor, s)]) for sensor in SENSORS]) for s in ("E0", "E1", "E2", "E3")
+    }
+    c12 = navigation_deploy.c12(profile)
+
+    def contact_e1(name: str) -> float:
+        return _mean([e.contact.mean() for e in abl.evals[(name, "E1")]])
+
+    def min_clear(name: str) -> float:
+        return e0(name, lambda e: np.median(e.min_clearance))
+
+    def if_run(names: tuple[str, ...], **kwargs) -> ClaimRecord:
+        """``judge(**kwargs)`` (with ``measured`` a thunk) where the ablations ``names`` were run, by
+        this build or in the stored run (which the measured text then names)."""
+        if all(name in abl.curves for name in names):
+            stored = [name for name in names if name in abl.stored]
+            fmt = kwargs["fmt"]
+            if stored:
+                kwargs["fmt"] = lambda m: (
+                    f"{fmt(m)}; {', '.join(stored)}: from the stored run {ab.STORED_ABLATIONS}"
+                )
+            return judge(**{**kwargs, "measured": kwargs["measured"]()})
+        return ClaimRecord(
+            kwargs["id"],
+            kwargs["statement"],
+            kwargs["source"],
+            kwargs.get("thesis_value"),
+            f"not run under the {profile} profile: the ablation ({', '.join(names)}) runs where "
+            "the profile sets all_ablations (THESIS_PROFILE=thesis)",
+            Verdict.NOT_TESTABLE,
+        )
+
+    seeds_note = f" ({n_ablation} seed per ablation; a single seed cannot separate the settings from chance)"
+
+    records = [
+        judge(
+            id="C1",
+            statement="The actor and critic of Figs 5.3-5.4 (5 x 512 laser blocks, 512 + 100 branches, "
+            "BN + ReLU, concatenation, sigmoid/tanh heads) form a trainable DDPG agent; Keras-style totals "
+            "1,386,798 / 1,492,369 under the spec's reading",
+            source="thesis 001 sec. 5.2.4-5.2.5",
+            thesis_value=MISSING,
+            measured=(counts, finite),
+            predicate=lambda m: m[0] == (1_386_798, 1_492_369) and m[1],
+            fmt=lambda m: (
+                f"full-width totals {m[0][0]:,} / {m[0][1]:,}; the book-profile runs train with "
+                f"finite critic losses: {m[1]}"
+            ),
+        ),
+        judge(
+            id="C2",
+            statement="DDPG with the 18-D state and the eq. 5.3 reward learns map-less navigation "
+            f"in the 2-D world (criterion REC: E0 success >= {LEARNED:.0%})",
+            source="thesis 001 ch. 1",
+            thesis_value=MISSING,
+            measured=learned("laser"),
+            predicate=learned_verdict,
+            fmt=lambda m: (
+                f"laser E0 success {m[0]:.0%} (mean of {n_seeds} seeds); evaluation goal rate "
+                f"{m[1]:.0%} at the start of training, {m[2]:.0%} at the end"
+            ),
+        ),
+        judge(
+            id="C3",
+            statement="A depth-camera variant (90-degree FOV, 16 beams from the front) can be trained "
+            "as well",
+            source="thesis 001 sec. 5.2.1, Fig 5.2b",
+            thesis_value=MISSING,
+            measured=learned("depth"),
+            predicate=learned_verdict,
+            fmt=lambda m: (
+                f"depth E0 success {m[0]:.0%} (laser {learned('laser')[0]:.0%}); evaluation goal rate "
+                f"{m[1]:.0%} -> {m[2]:.0%}"
+            ),
+        ),
+        judge(
+            id="C4",
+            statement="The OU mean mu_v = 0.5 keeps the agent from getting stuck with near-zero "
+            "velocities early in training",
+            source="thesis 001 sec. 5.2.1, Table 5.1",
+            thesis_value=None,
+            measured=(
+                slow(template),
+                slow(mu0),
+                timeouts(template),
+                timeouts(mu0),
+                slow("true OU, µ_v = 0.5"),
+            ),
+            predicate=lambda m: _relative_verdict(int(m[0] < m[1]) + int(m[2] <= m[3]), 2),
+            fmt=lambda m: (
+                f"steps below 0.05: {m[0]:.1%} (Table 5.1) vs {m[1]:.1%} (mu_v = 0), true OU "
+                f"{m[4]:.1%}; early time-outs {m[2]:.0%} vs {m[3]:.0%}"
+            ),
+        ),
+        judge(
+            id="C5",
+            statement="Decaying epsilon (0.995 per episode) moves training from exploration to "
+            "exploitation: the noise is about 0 at the end (criterion REC: epsilon < 0.05)",
+            source="thesis 001 sec. 5.2.1, eq. 5.2",
+            thesis_value=None,
+            measured=(
+                eps_last,
+                float(np.mean(curves["laser"].values["mean_abs_noise"][:, 0])),
+                float(np.mean(curves["laser"].values["mean_abs_noise"][:, -1])),
+            ),
+            predicate=lambda m: (
+                Verdict.CONFIRMED if m[0] < 0.05 else Verdict.PARTLY if m[2] < m[1] else Verdict.REFUTED
+            ),
+            fmt=lambda m: (
+                f"epsilon at the last episodes {m[0]:.2f}; mean |a - mu(s)| {m[1]:.2f} -> {m[2]:.2f}"
+            ),
+        ),
+        judge(
+            id="C6",
+            statement="The reciprocal distance 1/d lets a policy trained in 20 x 20 m work at the "
+            "larger distances of bigger worlds (40 x 40, 60 x 60 m), better than a raw distance input",
+            source="thesis 001 sec. 5.2.1",
+            thesis_value=None,
+            measured=(e4["baseline"], e4["raw distance"], e0("baseline", lambda e: e.success)),
+            predicate=lambda m: _relative_verdict(int(m[0] > m[1]) + int(m[0] >= 0.5 * m[2] > 0), 2),
+            fmt=lambda m: (
+                f"E4 success (mean of 40 and 60 m) 1/d {m[0]:.0%} vs raw d {m[1]:.0%}; 1/d on E0 "
+                f"{m[2]:.0%}" + seeds_note
+            ),
+        ),
+        if_run(
+            ("no shaping",),
+            id="C7",
+            statement="The eq. 5.3 reward encourages short paths and clearance from "
+            "obstacles, compared with the terminal rewards alone (and a step cost)",
+            source="thesis 001 sec. 5.2.2",
+            thesis_value=None,
+            measured=lambda: tuple(
+                e0(n, stat)
+                for n in ("baseline", "no shaping")
+                for stat in (lambda e: e.mean_path_ratio, lambda e: np.mean(e.mean_clearance))
+            ),
+            predicate=lambda m: (
+                Verdict.NOT_TESTABLE
+                if not (np.isfinite(m[0]) and np.isfinite(m[2]))
+                else _relative_verdict(int(m[0] <= m[2]) + int(m[1] >= m[3]), 2)
+            ),
+            fmt=lambda m: (
+                f"path ratio {m[0]:.2f} vs {m[2]:.2f} (no shaping); mean clearance {m[1]:.2f} m vs "
+                f"{m[3]:.2f} m" + seeds_note
+            ),
+        ),
+        judge(
+            id="C8",
+            statement="Under the product reading -d n^2 the agent is rewarded for hugging obstacles: "
+            "lower clearance and more collisions than under the ratio -d/n^2",
+            source="thesis 001 sec. 5.2.2 (consequence)",
+            thesis_value=None,
+            measured=(
+                e0("product reward", lambda e: np.mean(e.mean_clearance)),
+                e0("baseline", lambda e: np.mean(e.mean_clearance)),
+                e0("product reward", lambda e: e.rate("collision")),
+                e0("baseline", lambda e: e.rate("collision")),
+            ),
+            predicate=lambda m: _relative_verdict(int(m[0] < m[1]) + int(m[2] > m[3]), 2),
+            fmt=lambda m: (
+                f"mean clearance {m[0]:.2f} m (product) vs {m[1]:.2f} m (ratio); collisions "
+                f"{m[2]:.0%} vs {m[3]:.0%}" + seeds_note
+            ),
+        ),
+        if_run(
+            ("contact termination",),
+            id="C9",
+            statement="Ending episodes by the 1 m sensor rule makes the "
+            "learned behaviour safer than ending them on physical contact",
+            source="thesis 001 sec. 5.2.3",
+            thesis_value=None,
+            measured=lambda: (
+                min_clear("baseline"),
+                min_clear("contact termination"),
+                contact_e1("baseline"),
+                contact_e1("contact termination"),
+            ),
+            predicate=lambda m: _relative_verdict(int(m[0] > m[1]) + int(m[2] < m[3]), 2),
+            fmt=lambda m: (
+                f"median minimum clearance on E0 {m[0]:.2f} m (sensor rule) vs {m[1]:.2f} m "
+                f"(contact); E1 contact rate {m[2]:.0%} vs {m[3]:.0%}" + seeds_note
+            ),
+        ),
+        judge(
+            id="C10",
+            statement="The sensor rule still misses some real contacts (180-degree FOV, corners "
+            "beyond 1 m); the depth camera (90 degrees) misses more",
+            source="thesis 001 sec. 5.2.3 (geometry)",
+            thesis_value=None,
+            measured=(unsensed["laser"], unsensed["depth"]),
+            predicate=lambda m: _relative_verdict(int(max(m) > 0) + int(m[1] > m[0]), 2),
+            fmt=lambda m: (
+                f"episodes with an unsensed contact on E0 and E1: laser {m[0]:.1%}, depth {m[1]:.1%}"
+            ),
+        ),
+        judge(
+            id="C11",
+            statement="A policy trained only in 2-D transfers without retraining to more precise "
+            "dynamics and sensing (E1-E3 against E0; criterion REC: E3 keeps >= 80% of the E0 success)",
+            source="thesis 001 sec. 5.1 (3-D stage)",
+            thesis_value=MISSING,
+            measured=tuple(transfer[s] for s in ("E0", "E1", "E2", "E3")),
+            predicate=lambda m: (
+                Verdict.NOT_TESTABLE
+                if m[0] == 0
+                else Verdict.CONFIRMED
+                if m[3] >= 0.8 * m[0]
+                else Verdict.PARTLY
+                if m[3] >= 0.5 * m[0]
+                else Verdict.REFUTED
+            ),
+            fmt=lambda m: (
+                f"success (laser and depth, mean) E0 {m[0]:.0%}, E1 {m[1]:.0%}, E2 {m[2]:.0%}, E3 {m[3]:.0%}"
+            ),
+        ),
+        judge(
+            id="C12",
+            statement="The trained network can be deployed with an optimised runtime: ONNX parity "
+            "< 1e-5 (or at float32 rounding), fp16 weights change E0 success by <= 5 points, p99 latency "
+            "far below the 200 ms control period",
+            source="thesis 001 ch. 1 (TensorRT)",
+            thesis_value=None,
+            measured=c12,
+            predicate=c12_verdict,
+            fmt=c12_text,
+        ),
+        if_run(
+            ("fixed layout",),
+            id="C13",
+            statement="Re-drawing start, target and obstacles at random gives "
+            "better learning and generalisation than one fixed layout",
+            source="thesis 001 sec. 5.2.3",
+            thesis_value=None,
+            measured=lambda: (
+                success_interval(abl.evals[("baseline", "E0")]),
+                success_interval(abl.evals[("fixed layout", "E0")]),
+            ),
+            predicate=separated_verdict,
+            fmt=lambda m: (
+                f"success on unseen E0 layouts, random layouts vs one fixed layout: {separated_text(m)}"
+            ),
+        ),
+        judge(
+            id="C14",
+            statement="Continuous control was preferred over discrete actions so as not to restrict "
+            "the robot's movements: DDPG against a DQN over a 5 x 3 action grid, same world, steps and seed",
+            source="thesis 001 ch. 1",
+            thesis_value=None,
+            measured=(
+                e0("baseline", lambda e: e.success),
+                _mean([r.e0.success for r in discrete]),
+                e0("baseline", lambda e: e.mean_path_ratio),
+                _mean([r.e0.mean_path_ratio for r in discrete]),
+            ),
+            predicate=c14_verdict,
+            fmt=lambda m: (
+                f"E0 success DDPG {m[0]:.0%} vs DQN {m[1]:.0%}; path ratio (goals) {m[2]:.2f} vs "
+                f"{m[3]:.2f}" + seeds_note
+            ),
+        ),
+        if_run(
+            ("no normalisation",),
+            id="C15",
+            statement="Batch normalisation helps (the thesis's design choice)",
+            source="thesis 001 sec. 4.1, 5.2.4",
+            thesis_value=None,
+            measured=lambda: (
+                success_interval(abl.evals[("baseline", "E0")]),
+                success_interval(abl.evals[("no normalisation", "E0")]),
+            ),
+            predicate=separated_verdict,
+            fmt=lambda m: f"E0 success with BN vs without: {separated_text(m)}",
+        ),
+    ]
+    return records

@@ -1,0 +1,169 @@
+"""Part I's claims ledger (claims C1-C25 of the Part I spec), judged from the runs of
+:mod:`thesis_lib.pvf.experiments`, and :func:`precompute`, which starts every transfer run of the
+Part, two processes at a time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from thesis_lib.core.claims import ClaimRecord, Verdict, judge
+from thesis_lib.core.profiles import current_profile
+from thesis_lib.core.runner import warm_cache
+from thesis_lib.pvf.domain import three_rooms
+from thesis_lib.pvf.experiments import (
+    BASE,
+    BLOCK_TARGETS,
+    CLAIM_TEXT,
+    EXPERIMENTS,
+    THESIS_BLOCK_RANGE,
+    _converges,
+    _rooms,
+    _wall_jumps,
+    claim_parts,
+    exact_values,
+    experiment,
+    optima_table,
+    outcome,
+    projection_residual,
+    runs,
+    seeds,
+    structural_checks,
+    transfer_run,
+)
+from thesis_lib.rl import tabular
+
+
+def precompute(profile: str | None = None) -> int:
+    """Run every experiment of the Part side by side and cache it; the pages then only read results."""
+    calls = [(transfer_run, experiment(id, profile), seed) for id in EXPERIMENTS for seed in seeds(profile)]
+    calls.sort(key=lambda call: -len(call[1].targets))  # longest first
+    return warm_cache(calls, desc="Part I experiments")
+
+
+def _verdict(parts: tuple[bool, ...]):
+    """Confirmed when every part of a claim holds, refuted when none does, partly otherwise."""
+    return Verdict.CONFIRMED if all(parts) else (Verdict.PARTLY if any(parts) else Verdict.REFUTED)
+
+
+def claims(profile: str | None = None) -> list:
+    """The ledger of Part I: claims C1-C25 of the spec (sec. 7), measured under ``profile``."""
+    profile = current_profile(profile)
+    records: list[ClaimRecord] = []
+
+    def add(cid: str, measured, predicate, fmt=str) -> None:
+        statement, source, thesis_value = CLAIM_TEXT[cid]
+        records.append(
+            judge(
+                id=cid,
+                statement=statement,
+                source=source,
+                thesis_value=thesis_value,
+                measured=measured,
+                predicate=predicate,
+                fmt=fmt,
+            )
+        )
+
+    table = optima_table(profile)
+    gaps = [abs(o - t) for o, t in zip(table.ours, table.thesis)]
+    block_gap = max(
+        abs(min(table.block) - THESIS_BLOCK_RANGE[0]), abs(max(table.block) - THESIS_BLOCK_RANGE[1])
+    )
+    add(
+        "C1",
+        (max(gaps), block_gap),
+        lambda m: max(m) <= 0.005,
+        lambda m: f"largest gap {m[0]:.4f} (five goals), block ends off by {m[1]:.4f}",
+    )
+
+    base, wall, interior = (three_rooms(_rooms(g)) for g in ((11, 30), (11, 20), (8, 27)))
+    jumps = _wall_jumps(exact_values(BASE), base)
+    rough = [projection_residual(tabular.value_iteration(d.mdp).values, d) for d in (base, wall, interior)]
+    add(
+        "C2",
+        (jumps, rough),
+        lambda m: _verdict((m[0][0] > 2 * m[0][1], min(m[1][1], m[1][2]) > m[1][0])),
+        lambda m: (
+            f"mean |ΔV*| across walls {m[0][0]:.4f} vs {m[0][1]:.4f} between open neighbours; part of V* "
+            f"outside 24 topology PVFs: goal (11, 30) {m[1][0]:.3f}, (11, 20) {m[1][1]:.3f}, "
+            f"(8, 27) {m[1][2]:.3f}"
+        ),
+    )
+
+    distance = outcome("distance", 0, profile)
+    flat = np.mean([np.std(r.targets[0].values[:-1]) for r in runs("distance", profile)]) / np.std(
+        exact_values(BASE)[:-1]
+    )
+    add(
+        "C3",
+        (distance, flat),
+        lambda m: (
+            Verdict.CONFIRMED
+            if not _converges(m[0]) and m[1] < 0.5
+            else (Verdict.PARTLY if not _converges(m[0]) or m[1] < 0.5 else Verdict.REFUTED)
+        ),
+        lambda m: f"{m[0].describe()}; spread of V̂ / spread of V* = {m[1]:.2f}",
+    )
+    walk = outcome("random-walk", 0, profile)
+    add("C4", walk, lambda o: not _converges(o), lambda o: o.describe())
+
+    get = lambda id, target: outcome(id, target, profile)  # noqa: E731
+    main = {
+        "C5": ("sa-domain", 0),
+        "C6": ("sa-0.50", 0),
+        "C7": ("sa-0.25", 0),
+        "C8": ("averaged-0.10", 0),
+        "C9": ("gamma-0.10", 0),
+        "C10": ("gamma-0.10-k3", 0),
+        "C11": ("gamma-0.10-directed", 0),
+        "C12": ("goal-domain", 0),
+        "C13": ("goal-domain", 1),
+        "C14": ("goal-domain-wall", 0),
+        "C15": ("goal-domain", 2),
+        "C19": ("tilt-towards", 0),
+        "C20": ("tilt-against", 0),
+    }
+    for cid, parts in claim_parts().items():
+        checks = parts(get)
+        if cid in main:
+            text = get(*main[cid]).describe()
+        elif cid == "C16":
+            text = "final / optimum per target " + ", ".join(
+                f"{get('goal-domain-1n', t).ratio.mean():.2f}" for t in range(len(BLOCK_TARGETS))
+            )
+        elif cid == "C17":
+            text = "final / optimum: domain {:.2f}, ε 0.5 {:.2f}, 0.3 {:.2f}, 0.1 {:.2f}".format(
+                get("goal-domain", 2).ratio.mean(),
+                *(get(f"goal-policy-{e:.2f}", 0).ratio.mean() for e in (0.5, 0.3, 0.1)),
+            )
+        elif cid == "C18":
+            text = "mean final / optimum over the nine targets: policy {:.2f}, domain {:.2f}".format(
+                *(
+                    np.mean([get(i, t).ratio.mean() for t in range(len(BLOCK_TARGETS))])
+                    for i in ("goal-policy-1n", "goal-domain-1n")
+                )
+            )
+        else:  # C21
+            text = "final / optimum: ε 0.75 {:.2f}, 0.5 {:.2f}, 0.1 {:.2f}".format(
+                *(get(f"tilt-against-{e:.2f}", 0).ratio.mean() for e in (0.75, 0.5, 0.1))
+            )
+        add(
+            cid,
+            (_verdict(checks), text, checks),
+            lambda m: m[0],
+            lambda m: m[1] + " (parts " + "".join("✓" if c else "✗" for c in m[2]) + ")",
+        )
+
+    checks = structural_checks(profile)
+    add("C22", checks.p_vs_laplacian, lambda x: x < 1e-8, lambda x: f"largest difference {x:.1e}")
+    add("C23", checks.epsilon_independence, lambda x: x < 1e-10, lambda x: f"max |L(0.1) − L(0.9)| = {x:.1e}")
+    add(
+        "C24",
+        checks.directed_subspace,
+        lambda x: x < 0.1,
+        lambda x: f"sine of the largest principal angle between the 24-PVF subspaces: {x:.3f}",
+    )
+    add("C25", checks.petrik, lambda x: x < 1e-10, lambda x: f"max error {x:.1e}")
+    order = list(CLAIM_TEXT)
+    return sorted(records, key=lambda r: order.index(r.id))
