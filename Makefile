@@ -1,19 +1,32 @@
 # Two set-up-free entry points: `make book` (build the whole executed book) and `make test`.
 # Both create .venv from environment.lock when it is missing, then do their job.
 
-PYTHON      ?= python3
+# The lock pins packages for Python 3.11: use python3.11, else python3 if it is 3.11 (or PYTHON=...).
+IS_311      := import sys; sys.exit(sys.version_info[:2] != (3, 11))
+ifeq ($(origin PYTHON),undefined)
+PYTHON      := $(shell for p in python3.11 python3; do $$p -c '$(IS_311)' 2>/dev/null && { echo $$p; break; }; done)
+endif
 VENV        := .venv
 BIN         := $(VENV)/bin
 STAMP       := $(VENV)/.installed
 THESIS_PROFILE ?= book
 export THESIS_PROFILE
 
-.PHONY: book test lint lock venv clean
+.PHONY: book test lint lock venv clean clean-cache
 
 venv: $(STAMP)
 
-# The venv is (re)made only when it is missing or the lock changed since it was made.
+# The venv is (re)made only when it is missing or the lock changed since it was made. A venv of another
+# Python, or one whose last install did not finish, is made again from scratch.
 $(STAMP): environment.lock pyproject.toml
+	@if [ -e $(VENV) ] && ! { $(BIN)/python -c '$(IS_311)' && $(BIN)/python -m pip --version; } >/dev/null 2>&1; then \
+		echo "$(VENV) is not a working Python 3.11 venv: making it again"; rm -rf $(VENV); fi
+	@if [ ! -e $(VENV) ] && { [ -z "$(PYTHON)" ] || ! $(PYTHON) -c '$(IS_311)' 2>/dev/null; }; then \
+		echo "error: this project needs Python 3.11 (environment.lock pins packages for it), and" \
+			"$(if $(PYTHON),'$(PYTHON)' is not 3.11,neither python3.11 nor python3 is 3.11)." >&2; \
+		echo "Install Python 3.11 (e.g. 'apt-get install python3.11 python3.11-venv', or pyenv)," \
+			"then run make again, or point make at it: make PYTHON=/path/to/python3.11 test" >&2; \
+		exit 1; fi
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade "pip>=24"
 	$(BIN)/python -m pip install --quiet --require-virtualenv -r environment.lock
@@ -37,5 +50,10 @@ lock: $(STAMP)
 	$(BIN)/pip-compile --extra dev --strip-extras --allow-unsafe --no-emit-index-url \
 		--no-emit-find-links -o environment.lock pyproject.toml
 
+# The HTML only: executed notebooks (_build/.jupyter_cache) and results (.cache) stay.
 clean:
-	rm -rf _build .cache
+	rm -rf _build/html _build/.doctrees
+
+# The results and the executed notebooks: the next build is cold.
+clean-cache:
+	rm -rf .cache _build/.jupyter_cache
