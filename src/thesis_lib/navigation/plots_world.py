@@ -71,10 +71,8 @@ def table_html(
 
 def animation_html(frames: Sequence[np.ndarray], fps: int = 5) -> Any:
     """RGB ``frames`` as a self-contained HTML animation (:func:`thesis_lib.navigation.render.animate`)
-    for a notebook output. The player's figure has a fixed layout, so the book style's constrained
-    layout is switched off while it is made."""
-    with mpl.rc_context({"figure.constrained_layout.use": False}):
-        return HTML(animate(frames, fps=fps))
+    for a notebook output."""
+    return HTML(animate(frames, fps=fps))
 
 
 # --- scenes (Figs 5.1, 5.2) ---------------------------------------------------------------------------

@@ -227,7 +227,8 @@ def animate(frames: Sequence[np.ndarray], *, fps: int = 5, embed_limit_mb: float
         return (image,)
 
     anim = FuncAnimation(fig, update, frames=len(frames), interval=1000.0 / fps, blit=False)
-    with mpl.rc_context({"animation.embed_limit": embed_limit_mb}):
+    # the player's figure has a fixed layout: the book style's constrained layout is off while it is saved
+    with mpl.rc_context({"animation.embed_limit": embed_limit_mb, "figure.constrained_layout.use": False}):
         html = anim.to_jshtml(fps=fps, default_mode="once")
     return _offline(html)
 
