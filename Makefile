@@ -12,7 +12,7 @@ STAMP       := $(VENV)/.installed
 THESIS_PROFILE ?= book
 export THESIS_PROFILE
 
-.PHONY: book test lint lock venv clean clean-cache
+.PHONY: book serve test lint lock venv clean clean-cache
 
 venv: $(STAMP)
 
@@ -36,6 +36,13 @@ $(STAMP): environment.lock pyproject.toml
 book: $(STAMP)
 	$(BIN)/jupyter-book build . --config book/_config.yml --toc book/_toc.yml
 	@echo "The book (profile $(THESIS_PROFILE)) is at $(CURDIR)/_build/html/index.html"
+
+# Serve the built HTML on this machine only (PORT=8000 by default); Ctrl-C stops it.
+PORT ?= 8000
+serve: $(STAMP)
+	@test -f _build/html/index.html || { echo "error: no book in _build/html yet: run make book first" >&2; exit 1; }
+	@echo "The book is served at http://127.0.0.1:$(PORT)/ (Ctrl-C stops it)"
+	$(BIN)/python -m http.server $(PORT) --bind 127.0.0.1 --directory _build/html
 
 # ruff (configured in pyproject.toml: pyflakes, import order, line length 110, ruff's formatter) first.
 lint: $(STAMP)
