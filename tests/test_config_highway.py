@@ -132,11 +132,7 @@ def test_a_bad_value_is_an_error_that_names_the_field(cls, name, label, value):
         (highway.ProtocolConfig, dict(gamma=1.0), r"^gamma=1.0 must be a number in \[0.0, 1.0\)"),
         (highway.ProtocolConfig, dict(regressor="random-forest"), r"^regressor=.*'extra-trees'"),
         (highway.ProtocolConfig, dict(batch_transitions=100), r"^batch_transitions must be a multiple of 66"),
-        (
-            highway.ProtocolConfig,
-            dict(env=dt.DeepTrafficConfig(frames_per_run=20)),
-            r"^env\.frames_per_run=20",
-        ),
+        (dt.DeepTrafficConfig, dict(frames_per_run=30), r"^frames_per_run=30 is shorter than one decision"),
         (highway.ProtocolConfig, dict(min_samples_split=1), r"^min_samples_split=1"),
         (highway.DQNRunConfig, dict(dqn="DT-DQN"), r"^dqn='DT-DQN' must be a DQNConfig"),
         (highway.DQNRunConfig, dict(n_envs=0), r"^n_envs=0"),

@@ -349,7 +349,17 @@ def test_cli_prints_one_json_object() -> None:
         capture_output=True,
         text=True,
     )
-    assert bad.returncode == 2 and "lanes_side" in bad.stderr
+    assert bad.returncode == 2 and "--lanes-side=9 must be an integer in [0, 3]" in bad.stderr
+    for flags, message in (
+        (["--frames", "29"], "--frames=29 is shorter than one decision"),
+        (["--seed", "-1"], "argument --seed: must be a non-negative integer, got -1"),
+    ):
+        bad = subprocess.run(
+            [sys.executable, "-m", "thesis_lib.highway.deeptraffic", "evaluate", *flags],
+            capture_output=True,
+            text=True,
+        )
+        assert bad.returncode == 2 and message in bad.stderr, bad.stderr
 
 
 def test_renderings_are_rgb_images() -> None:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -170,6 +171,11 @@ class DeepTrafficConfig:
         validate(self)
         if self.other_agents and self.engine != "2.0":
             raise ValueError(f"other_agents={self.other_agents} needs engine '2.0': engine 1.x has no clones")
+        if self.full_decisions < 1:  # a shorter run never asks the policy: it would score a car alone
+            raise ValueError(
+                f"frames_per_run={self.frames_per_run!r} is shorter than one decision: it must be at least "
+                f"frames_per_decision + 1 = {self.frames_per_decision + 1}"
+            )
 
     @property
     def window_lanes(self) -> int:
@@ -960,6 +966,25 @@ def check_clone_policy(config: DeepTrafficConfig, clone_policy: Policy | None) -
 # Command line.
 
 
+#: The command line's flags, by the configuration field each one sets (for error messages).
+_FLAGS = {
+    "engine": "--engine",
+    "lanes_side": "--lanes-side",
+    "patches_ahead": "--patches-ahead",
+    "patches_behind": "--patches-behind",
+    "frames_per_run": "--frames",
+    "other_agents": "--other-agents",
+}
+
+
+def _count(text: str) -> int:
+    """An argparse type: an integer of at least 0."""
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value}")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m thesis_lib.highway.deeptraffic", description=__doc__.split("\n")[0]
@@ -976,7 +1001,7 @@ def _parser() -> argparse.ArgumentParser:
     ev.add_argument(
         "--other-agents", type=int, default=0, help="clones of the ego, driven by the same policy (0-10)"
     )
-    ev.add_argument("--seed", type=int, default=EVALUATION_SEED)
+    ev.add_argument("--seed", type=_count, default=EVALUATION_SEED)
     ev.add_argument("--json", action="store_true", help="print one JSON object")
     return parser
 
@@ -994,7 +1019,10 @@ def main(argv: list[str] | None = None) -> int:
         )
         result = evaluate(fixed_policy(args.policy, seed=args.seed), config, runs=args.runs, seed=args.seed)
     except ValueError as error:
-        print(f"error: {error}", file=sys.stderr)
+        message = str(error)
+        for name, flag in _FLAGS.items():  # name the flag the user typed, not the field it sets
+            message = re.sub(rf"\b{name}=", f"{flag}=", message)
+        print(f"error: {message}", file=sys.stderr)
         return 2
     summary = result.summary()
     if args.json:

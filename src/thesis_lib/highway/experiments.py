@@ -126,11 +126,6 @@ class ProtocolConfig:
 
     def __post_init__(self) -> None:
         validate(self)
-        if self.env.full_decisions < 1:
-            raise ValueError(
-                f"env.frames_per_run={self.env.frames_per_run!r} must hold at least one whole decision "
-                f"of env.frames_per_decision={self.env.frames_per_decision!r} frames"
-            )
         if self.batch_transitions % self.env.full_decisions:
             raise ValueError(
                 f"batch_transitions must be a multiple of {self.env.full_decisions} (whole runs)"
