@@ -472,6 +472,7 @@ def _drive(
         episode_seed = next(seeds)
         first = len(node.timeline)
         bridge.reset(seed=episode_seed, options={"mode": "full"})
+        node.relocated()  # the reset put the robot somewhere else: its next fix is no jump
         node.timer.restart(bus.now())
         bus.advance(0.0)  # the node's first tick, on the new episode's first state
         return episode_seed, bus.now(), first

@@ -6,6 +6,7 @@ missing from the source (spec sec. 8.2).
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import numbers
@@ -31,6 +32,7 @@ from thesis_lib.navigation.deploy.messages import (
     NavSatFix,
     NavSatStatus,
     PoseStamped,
+    Quaternion,
     Twist,
     build_observation,
     scan_to_beams,
@@ -39,6 +41,23 @@ from thesis_lib.navigation.deploy.messages import (
 )
 
 LOGGER = logging.getLogger(__name__)
+
+MIN_USABLE_FRACTION: float = 0.9
+"""A scan drives the robot only if at least this fraction of its readings is usable: a return within
+``[range_min, range_max]``, or an explicit no-return (``+inf`` or above ``range_max``, REP 117). NaN and
+other invalid readings count against it (REC: the book's choice; a working lidar loses a few percent,
+a dead one reads NaN everywhere)."""
+FRONT_HALF_ANGLE: float = math.radians(10.0)
+"""The front sector, +-10 deg around the heading, in which every reading must be usable and none too
+close (REC: the book's choice). Free space the node cannot see ahead is not free."""
+MAX_FUTURE_STAMP: float = 0.1
+"""Largest clock skew, s, by which a header stamp may lie in the node's future (REC: half a control
+period)."""
+FIX_JUMP_TOLERANCE: float = 5.0
+"""Distance, m, that one fix may lie beyond what ``v_max`` allows since the last accepted fix (REC: seven
+standard deviations of the difference of two fixes with the E3 stand-in's 0.5 m GPS noise). The first
+fix has nothing to be checked against; a wrong first fix makes every later good one a jump, so the node
+stops rather than drives."""
 
 # --- the policy node ----------------------------------------------------------------------------------
 
@@ -123,6 +142,11 @@ class PolicyNode:
       ranges or a length more than one beam off what the scan's angles imply, or other than
       ``expected_scan_beams``, a scan that does not cover the beam sectors, a degenerate quaternion),
       or the policy output is not two finite numbers;
+    - a scan cannot be trusted: fewer than :data:`MIN_USABLE_FRACTION` of its readings usable (a dead
+      lidar reads NaN), or a reading within :data:`FRONT_HALF_ANGLE` of the heading NaN, ``-inf`` or
+      below ``range_min`` (REP 117); a header stamp lies more than :data:`MAX_FUTURE_STAMP` in the
+      future; a fix lies farther from the last accepted one than ``v_max`` allows, plus
+      :data:`FIX_JUMP_TOLERANCE`;
     - the watchdog fires: the scan, fix or IMU header stamp is older than ``stale_after`` (spec: scan
       or fix, 0.5 s; the IMU check is this mirror's addition);
     - the safety rules of training fire: min beam range < ``collision_range`` or target distance <
@@ -228,6 +252,7 @@ class PolicyNode:
         self.errors: list[tuple[float, str, str]] = []
         self._latest: dict[str, Any] = {"scan": None, "fix": None, "imu": None, "goal": None}
         self._last_reason: str | None = "startup"
+        self._last_fix: tuple[float, float, float] | None = None  # stamp, east, north of the last good fix
         for key, msg_type in (("scan", LaserScan), ("fix", NavSatFix), ("imu", Imu)):
             bus.subscribe(self.topics[key], msg_type, self._store(key), node=name)
         bus.subscribe(self.topics["goal"], (NavSatFix, PoseStamped), self._store("goal"), node=name)
@@ -242,6 +267,10 @@ class PolicyNode:
             self._latest[key] = message
 
         return callback
+
+    def relocated(self) -> None:
+        """The robot was moved by hand (a new episode): the next fix is not checked for a jump."""
+        self._last_fix = None
 
     def set_goal(self, goal: NavSatFix | PoseStamped) -> None:
         """Set the goal directly (a ``PoseStamped`` is (east, north) about the datum)."""
@@ -318,6 +347,12 @@ class PolicyNode:
                 raise _Stop(
                     f"bad_{key}", f"{self.topics[key]} header.stamp is not a finite number: {stamp!r}"
                 )
+            if stamp - now > MAX_FUTURE_STAMP:
+                raise _Stop(
+                    f"bad_{key}",
+                    f"{self.topics[key]} header.stamp is {stamp - now:.3f} s in the future "
+                    f"(more than {MAX_FUTURE_STAMP} s of clock skew)",
+                )
             if now - stamp > self.stale_after:
                 raise _Stop(
                     f"stale_{key}",
@@ -348,7 +383,7 @@ class PolicyNode:
                 f"got shape {list(np.asarray(scan.ranges).shape)}",
             )
         if (
-            not all(math.isfinite(x) for x in (scan.angle_min, scan.angle_max, scan.angle_increment))
+            not all(_finite(x) for x in (scan.angle_min, scan.angle_max, scan.angle_increment))
             or scan.angle_increment == 0
         ):
             raise _Stop(
@@ -369,12 +404,51 @@ class PolicyNode:
             raise _Stop(
                 "bad_scan", f"{self.topics['scan']} has {n} ranges, expected {self.expected_scan_beams}"
             )
+        scan = self._checked_readings(scan, n)
         try:
             return scan_to_beams(
                 scan, self.beam_angles, mode=self.scan_mode, max_range=self.max_range, allow_gaps=False
             )
         except ValueError as exc:
             raise _Stop("bad_scan", f"{self.topics['scan']}: {exc}") from exc
+
+    def _checked_readings(self, scan: LaserScan, n: int) -> LaserScan:
+        """The scan, if its readings can be trusted (REP 117: -inf too close, +inf no return, NaN invalid).
+
+        Raises a ``bad_scan`` stop when fewer than :data:`MIN_USABLE_FRACTION` of the readings are usable,
+        or when a reading in the front sector is not usable or is too close. Elsewhere a too-close
+        reading becomes ``range_min``: an obstacle at the nearest distance the sensor can measure, which
+        the safety rule then stops for, instead of the free space that ``scan_to_beams`` would read.
+        """
+        topic = self.topics["scan"]
+        try:
+            ranges = np.asarray(scan.ranges, dtype=np.float64)
+            low, high = float(scan.range_min), float(scan.range_max)
+        except (TypeError, ValueError) as exc:
+            raise _Stop("bad_scan", f"{topic} ranges and range limits must be numbers: {exc}") from exc
+        low = low if math.isfinite(low) and low >= 0 else 0.0
+        high = high if not math.isnan(high) else math.inf
+        with np.errstate(invalid="ignore"):
+            too_close = (ranges == -np.inf) | (np.isfinite(ranges) & (ranges < low))
+            usable = ~np.isnan(ranges) & ~too_close
+        if usable.mean() < MIN_USABLE_FRACTION:
+            raise _Stop(
+                "bad_scan",
+                f"{topic}: only {int(usable.sum())} of {n} readings are usable "
+                f"({int(np.isnan(ranges).sum())} NaN, {int(too_close.sum())} too close), "
+                f"fewer than {MIN_USABLE_FRACTION:.0%}",
+            )
+        theta = scan.angle_min + np.arange(n) * scan.angle_increment
+        front = np.abs((theta + math.pi) % (2.0 * math.pi) - math.pi) <= FRONT_HALF_ANGLE
+        if np.any(front & (too_close | ~usable)):
+            raise _Stop(
+                "bad_scan",
+                f"{topic}: {int(np.sum(front & ~usable))} reading(s) within "
+                f"{math.degrees(FRONT_HALF_ANGLE):.0f} deg of the heading are NaN, -inf or below range_min",
+            )
+        if np.any(too_close):
+            scan = dataclasses.replace(scan, ranges=np.where(too_close, low, ranges))
+        return scan
 
     def _enu_of_fix(self, fix: Any, key: str) -> tuple[float, float]:
         topic = self.topics[key]
@@ -386,6 +460,8 @@ class PolicyNode:
                 f"bad_{key}",
                 f"{topic} latitude/longitude must be finite degrees in range, got {lat!r}, {lon!r}",
             )
+        if not (isinstance(fix.status, NavSatStatus) and is_int(fix.status.status)):
+            raise _Stop(f"bad_{key}", f"{topic} status must be a NavSatStatus with an integer status")
         if fix.status.status < NavSatStatus.STATUS_FIX:
             raise _Stop(f"bad_{key}", f"{topic} status is {fix.status.status} (no GPS fix)")
         if self.datum is None:
@@ -394,13 +470,32 @@ class PolicyNode:
             )
             LOGGER.info("%s: local ENU datum set to the first fix (%.7f, %.7f)", self.name, lat, lon)
         east, north, _ = self.datum.to_enu(lat, lon)
+        if key == "fix":
+            self._check_jump(fix, east, north)
         return east, north
+
+    def _check_jump(self, fix: NavSatFix, east: float, north: float) -> None:
+        """Refuse a fix farther from the last accepted one than the robot can drive (``bad_fix``)."""
+        stamp = _stamp_of(fix)
+        if self._last_fix is not None:
+            last_stamp, last_east, last_north = self._last_fix
+            jump = math.hypot(east - last_east, north - last_north)
+            reach = self.v_max * max(stamp - last_stamp, 0.0) + FIX_JUMP_TOLERANCE
+            if jump > reach:
+                raise _Stop(
+                    "bad_fix",
+                    f"{self.topics['fix']} lies {jump:.1f} m from the last accepted fix, farther than the "
+                    f"{reach:.1f} m the robot can drive in {stamp - last_stamp:.2f} s at v_max",
+                )
+        self._last_fix = (stamp, east, north)
 
     def _yaw(self, imu: Any) -> float:
         topic = self.topics["imu"]
         if not isinstance(imu, Imu):
             raise _Stop("bad_imu", f"{topic} must carry an Imu, got {type(imu).__name__}")
         q = imu.orientation
+        if not isinstance(q, Quaternion):
+            raise _Stop("bad_imu", f"{topic} orientation must be a Quaternion, got {type(q).__name__}")
         parts = (q.x, q.y, q.z, q.w)
         if not all(_finite(p) for p in parts) or math.sqrt(sum(p * p for p in parts)) < 1e-6:
             raise _Stop("bad_imu", f"{topic} orientation must be a finite non-zero quaternion, got {parts!r}")
@@ -457,10 +552,8 @@ def _is_real(value: Any) -> bool:
 
 
 def _finite(value: Any) -> bool:
-    try:
-        return math.isfinite(float(value))
-    except (TypeError, ValueError):
-        return False
+    """A finite real number: a string, a bool or None is not one, even when ``float()`` would take it."""
+    return _is_real(value) and math.isfinite(value)
 
 
 def _stamp_of(message: Any) -> float:
