@@ -40,7 +40,7 @@ from __future__ import annotations
 import copy
 import time
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -216,10 +216,8 @@ class DQNConfig:
     )
 
     def __post_init__(self) -> None:
-        try:  # widths given as any iterable (a list) are kept as a tuple
+        if isinstance(self.hidden, Iterable) and not isinstance(self.hidden, str):  # e.g. a list of widths
             object.__setattr__(self, "hidden", tuple(self.hidden))
-        except TypeError:
-            pass  # not iterable: validate names the field
         validate(self)
         if self.burnin >= self.total_steps:
             raise ValueError(f"burnin={self.burnin!r} must be below total_steps={self.total_steps!r}")
