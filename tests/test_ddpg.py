@@ -284,6 +284,105 @@ def test_terminal_mask_a11():
     assert abs(bootstrap.item()) > 1e-6
 
 
+def test_td3_targets_are_the_smaller_critic_at_a_smoothed_clipped_action():
+    agent = ddpg.DDPGAgent(ddpg.DDPGConfig(net=SMALL, gamma=0.9, td3=True))
+    assert len(agent.critics) == len(agent.target_critics) == 2
+    next_obs, rewards = torch.rand(64, N_LASER + 2), torch.randn(64)
+    terminal = torch.zeros(64, dtype=torch.bool)
+    state = torch.get_rng_state()
+    y = agent.targets(rewards, next_obs, terminal)
+    torch.set_rng_state(state)  # the same smoothing noise again, by hand
+    with torch.no_grad():
+        action = agent.target_actor.act(next_obs)
+        action = action + (torch.randn_like(action) * 0.2).clamp(-0.5, 0.5)
+        action = torch.stack([action[:, 0].clamp(0.0, 1.0), action[:, 1].clamp(-1.0, 1.0)], dim=1)
+        q1, q2 = (critic.q(next_obs, action)[:, 0] for critic in agent.target_critics)
+    torch.testing.assert_close(y, rewards + 0.9 * torch.minimum(q1, q2))
+    assert not torch.equal(q1, q2)  # two critics with their own weights
+    unsmoothed = ddpg.DDPGAgent(ddpg.DDPGConfig(net=SMALL, td3=True, target_noise=0.0))
+    with torch.no_grad():
+        a = unsmoothed.target_actor.act(next_obs)
+        q = torch.minimum(*(c.q(next_obs, a)[:, 0] for c in unsmoothed.target_critics))
+    torch.testing.assert_close(unsmoothed.targets(rewards, next_obs, terminal), rewards + 0.99 * q)
+
+
+def test_td3_delays_the_actor_and_the_targets():
+    agent = ddpg.DDPGAgent(ddpg.DDPGConfig(net=SMALL, td3=True, policy_delay=2))
+    moved = []
+    for seed in range(4):
+        actor, target, critic = (soft_tensors(m) for m in (agent.actor, agent.target_critic, agent.critic))
+        agent.update(*random_batch(seed=seed))
+        changed = [
+            any(not torch.equal(a, b) for a, b in zip(old, soft_tensors(m)))
+            for old, m in ((actor, agent.actor), (target, agent.target_critic), (critic, agent.critic))
+        ]
+        moved.append(changed)
+    assert moved == [[True, True, True], [False, False, True], [True, True, True], [False, False, True]]
+
+
+def test_uniform_warmup_draws_actions_from_the_box_until_the_warmup_is_stored(monkeypatch):
+    stored: list[np.ndarray] = []
+
+    class Recording(ReplayBuffer):
+        def add(self, obs, action, reward, next_obs, terminal):
+            stored.append(action.copy())
+            return super().add(obs, action, reward, next_obs, terminal)
+
+    monkeypatch.setattr(ddpg, "ReplayBuffer", Recording)
+    noise = ddpg.NoiseConfig(mode="gaussian", sigma=0.0)  # after the warm-up: exactly mu(s)
+    ddpg.train(
+        ShortEnv(), small_config(total_steps=500, warmup=400, warmup_actions="uniform", noise=noise), seed=3
+    )
+    warm, after = np.array(stored[:400]), np.array(stored[400:])
+    assert warm[:, 0].min() < 0.05 and warm[:, 0].max() > 0.95  # spread over the whole box
+    assert warm[:, 1].min() < -0.9 and warm[:, 1].max() > 0.9
+    assert after[:, 0].std() < 0.5 * warm[:, 0].std()  # then the actor's own actions
+
+
+@pytest.mark.parametrize("norm", ["none", "bn"])
+def test_mlp_topology_feeds_the_whole_state_to_plain_layers(norm):
+    net = ddpg.NetConfig(topology="mlp", width=32, mlp_layers=3, n_laser=N_LASER, norm=norm)
+    actor, critic = ddpg.Actor(net).eval(), ddpg.Critic(net).eval()
+    linear = [m for m in actor.modules() if isinstance(m, torch.nn.Linear)]
+    assert [(m.in_features, m.out_features) for m in linear] == [
+        (4, 32),
+        (32, 32),
+        (32, 32),
+        (32, 1),
+        (32, 1),
+    ]
+    assert critic.merge[0].in_features == N_LASER + 2 + 2
+    obs = torch.rand(5, N_LASER + 2)
+    action = actor.act(obs)
+    assert action.shape == (5, 2) and bool((action[:, 0] > 0).all() and (action[:, 0] < 1).all())
+    assert critic.q(obs, action).shape == (5, 1)
+
+
+def test_td3_learns_a_closed_form_optimum():
+    # the same one-step problem as below, learnt by the recipe of the working agent (issue 19): plain
+    # networks, TD3's fixes, a uniform warm-up and Gaussian noise that does not decay
+    config = ddpg.DDPGConfig(
+        net=ddpg.NetConfig(topology="mlp", width=64, norm="none", n_laser=N_LASER),
+        noise=ddpg.NoiseConfig(mode="gaussian", sigma=0.2, eps_decay=1.0),
+        td3=True,
+        warmup_actions="uniform",
+        actor_lr=1e-3,
+        critic_lr=1e-3,
+        tau=0.01,
+        warmup=200,
+        total_steps=2000,
+        batch_size=64,
+        eval_every=2000,
+        eval_episodes=20,
+    )
+    result = ddpg.train(TargetEnv(), config, seed=0)
+    rng = np.random.default_rng(123)
+    states = np.concatenate([rng.uniform(0, 1, (2000, N_LASER + 1)), rng.uniform(-1, 1, (2000, 1))], axis=1)
+    optimum = TargetEnv.optimum(states.astype(np.float32))
+    rmse = np.sqrt(((result.policy()(states.astype(np.float32)) - optimum) ** 2).mean(axis=0))
+    assert np.all(rmse < 0.1), rmse
+
+
 def test_train_stores_terminated_not_truncated(monkeypatch):
     stored: list[bool] = []
 

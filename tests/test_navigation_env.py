@@ -214,6 +214,34 @@ def test_reward_values_at_hand_computed_states():
     assert -1.0 <= nav_reward(cfg, DIAG, 1.0) < 0.0
 
 
+def test_progress_reward_values_at_hand_computed_states():
+    only = NavConfig(shaping="none", step_cost=0.0, reward_progress=10.0)
+    assert nav_reward(only, 7.0, 2.0, previous_distance=7.2) == pytest.approx(2.0)  # 0.2 m closer
+    assert nav_reward(only, 7.0, 2.0, previous_distance=6.9) == pytest.approx(-1.0)  # 0.1 m away
+    assert nav_reward(only, 7.0, 2.0, previous_distance=7.0) == 0.0
+    both = NavConfig(reward_progress=10.0)  # eq. 5.3 kept as an added term
+    assert nav_reward(both, DIAG / 2, 2.0, previous_distance=DIAG / 2 + 0.1) == pytest.approx(1.0 - 0.5 / 4.0)
+    assert (
+        nav_reward(both, 0.5, 3.0, previous_distance=1.5, goal=True) == 100.0
+    )  # terminal rewards replace it
+    assert nav_reward(both, 9.0, 0.5, previous_distance=9.5, collision=True) == -100.0
+    with pytest.raises(ValueError, match="previous_distance"):
+        nav_reward(both, 7.0, 2.0)
+    with pytest.raises(ValueError, match="reward_progress"):
+        NavConfig(reward_progress=-1.0)
+
+
+def test_the_env_pays_the_progress_of_each_step():
+    env = MaplessNavEnv(NavConfig(shaping="none", step_cost=0.0, reward_progress=10.0))
+    _, info = env.reset(options={"obstacles": [], "pose": (4.0, 10.0, 0.0), "target": (16.0, 10.0)})
+    d = info["d"]
+    for _ in range(3):
+        _, reward, _, _, info = env.step([1.0, 0.0])
+        assert reward == pytest.approx(10.0 * (d - info["d"]))
+        assert reward == pytest.approx(10.0 * 0.2)  # 1 m/s for 0.2 s, straight at the target
+        d = info["d"]
+
+
 @pytest.mark.parametrize(
     ("overrides", "expected"),
     [

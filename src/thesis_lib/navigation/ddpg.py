@@ -69,11 +69,17 @@ from thesis_lib.rl.replay import ReplayBuffer
 from thesis_lib.rl.rollout import env_list, run_episodes
 
 NORMS: tuple[str, ...] = ("bn", "none", "layernorm")
+TOPOLOGIES: tuple[str, ...] = ("thesis", "mlp")
+WARMUP_ACTIONS: tuple[str, ...] = ("policy", "uniform")
 BRANCH_ACTS: tuple[str, ...] = ("linear", "relu")
 HEAD_INITS: tuple[str, ...] = ("uniform", "normal")
 NOISE_MODES: tuple[str, ...] = ("template", "ou", "gaussian")
 EPS_SCHEDULES: tuple[str, ...] = ("episode", "linear_step")
 ACTION_DIM = 2  # [v, omega] (sec. 5.2.1)
+_ACTION_LOW, _ACTION_HIGH = (
+    torch.tensor([0.0, -1.0]),
+    torch.tensor([1.0, 1.0]),
+)  # v in [0, 1], omega in [-1, 1]
 
 Policy = Callable[[np.ndarray], np.ndarray]
 
@@ -89,6 +95,17 @@ class NetConfig:
     Linear layer but the heads is Xavier-uniform with zero bias (EXT, the Keras default).
     """
 
+    topology: str = setting(
+        "thesis",
+        "THESIS §5.2.4 / REC (issue 19)",
+        '"thesis": the branched networks of Figs 5.3 and 5.4; "mlp": mlp_layers x [Dense(width) -> norm -> '
+        "ReLU] fed the whole state (the critic: state and action), the heads unchanged (Lillicrap et al.'s "
+        "and TD3's networks)",
+        choices=TOPOLOGIES,
+    )
+    mlp_layers: int = setting(
+        2, "EXT (Fujimoto et al. 2018)", 'hidden layers of topology="mlp"', integer=True, low=1, high=100
+    )
     width: int = setting(
         512, "THESIS §5.2.4", 'nodes of every wide fully connected layer ("512 nodes")', integer=True, low=1
     )
@@ -300,6 +317,33 @@ class DDPGConfig:
         integer=True,
         low=0,
     )
+    warmup_actions: str = setting(
+        "policy",
+        "THESIS Algorithm 1 / REC (issue 19)",
+        '"policy": the warm-up steps act like any other (mu(s) + noise); "uniform": actions drawn uniformly '
+        "from the action box until warmup transitions are stored (Fujimoto et al. 2018)",
+        choices=WARMUP_ACTIONS,
+    )
+    td3: bool = setting(
+        False,
+        "EXT (Fujimoto et al. 2018; issue 19)",
+        "TD3's three fixes: twin critics and the smaller of their targets, target-policy smoothing, "
+        "delayed actor and target updates",
+        boolean=True,
+    )
+    target_noise: float = setting(
+        0.2, "EXT (Fujimoto et al. 2018)", "sigma of the target-policy smoothing noise (td3)", low=0.0
+    )
+    target_noise_clip: float = setting(
+        0.5, "EXT (Fujimoto et al. 2018)", "the smoothing noise is clipped to +-this (td3)", low=0.0
+    )
+    policy_delay: int = setting(
+        2,
+        "EXT (Fujimoto et al. 2018)",
+        "critic updates per actor and target update (td3)",
+        integer=True,
+        low=1,
+    )
     updates_per_step: int = setting(
         1, "THESIS Algorithm 1", "gradient updates after each environment step once warm", integer=True, low=1
     )
@@ -394,16 +438,31 @@ def _split(obs: torch.Tensor, n_laser: int) -> tuple[torch.Tensor, torch.Tensor,
 
 def _add_state_branches(module: nn.Module, net: NetConfig | None) -> NetConfig:
     """Give ``module`` the three state branches that the actor and the critic share (Figs 5.3, 5.4):
-    ``laser`` (``laser_blocks`` wide blocks), ``distance`` and ``heading`` (one each); returns the
-    validated :class:`NetConfig`."""
+    ``laser`` (``laser_blocks`` wide blocks), ``distance`` and ``heading`` (one each); identities
+    under ``topology="mlp"``. Returns the validated :class:`NetConfig`."""
     net = NetConfig() if net is None else net
     if not isinstance(net, NetConfig):
         raise ValueError(f"net must be a NetConfig, got {type(net).__name__}")
     module.n_laser = net.n_laser
-    module.laser = _branch(net.n_laser, net.laser_blocks, net)
-    module.distance = _branch(1, 1, net)
-    module.heading = _branch(1, 1, net)
+    if net.topology == "mlp":
+        module.laser, module.distance, module.heading = nn.Identity(), nn.Identity(), nn.Identity()
+    else:
+        module.laser = _branch(net.n_laser, net.laser_blocks, net)
+        module.distance = _branch(1, 1, net)
+        module.heading = _branch(1, 1, net)
     return net
+
+
+def _merge_blocks(net: NetConfig) -> int:
+    """Wide blocks after the merge: one in the thesis's networks, ``mlp_layers`` in a plain MLP."""
+    return net.mlp_layers if net.topology == "mlp" else 1
+
+
+def _state_input(
+    module: nn.Module, laser: torch.Tensor, inv_dist: torch.Tensor, heading: torch.Tensor
+) -> torch.Tensor:
+    """The branches' outputs, concatenated (the merge layer's input); the raw state under ``"mlp"``."""
+    return torch.cat([module.laser(laser), module.distance(inv_dist), module.heading(heading)], dim=1)
 
 
 class Actor(nn.Module):
@@ -421,7 +480,8 @@ class Actor(nn.Module):
     def __init__(self, net: NetConfig | None = None) -> None:
         super().__init__()
         self.net = net = _add_state_branches(self, net)
-        self.merge = nn.Sequential(*_wide_blocks(3 * net.branch_width, 1, net))
+        merged = net.obs_dim if net.topology == "mlp" else 3 * net.branch_width
+        self.merge = nn.Sequential(*_wide_blocks(merged, _merge_blocks(net), net))
         self.v_head = nn.Linear(net.width, 1)
         self.omega_head = nn.Linear(net.width, 1)
         _initialise(self, [self.v_head, self.omega_head], net)
@@ -429,8 +489,7 @@ class Actor(nn.Module):
     def forward(self, laser: torch.Tensor, inv_dist: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:
         """``laser (B, n_laser)``, ``inv_dist (B, 1)``, ``heading (B, 1)`` -> ``(B, 2)`` actions
         ``[v, omega]``, ``v`` in (0, 1) and ``omega`` in (-1, 1)."""
-        h = torch.cat([self.laser(laser), self.distance(inv_dist), self.heading(heading)], dim=1)
-        h = self.merge(h)
+        h = self.merge(_state_input(self, laser, inv_dist, heading))
         return torch.cat([torch.sigmoid(self.v_head(h)), torch.tanh(self.omega_head(h))], dim=1)
 
     def act(self, obs: torch.Tensor) -> torch.Tensor:
@@ -453,8 +512,13 @@ class Critic(nn.Module):
     def __init__(self, net: NetConfig | None = None) -> None:
         super().__init__()
         self.net = net = _add_state_branches(self, net)
-        self.action = _branch(ACTION_DIM, 1, net)
-        self.merge = nn.Sequential(*_wide_blocks(4 * net.branch_width, 1, net))
+        if net.topology == "mlp":
+            self.action = nn.Identity()
+            merged = net.obs_dim + ACTION_DIM
+        else:
+            self.action = _branch(ACTION_DIM, 1, net)
+            merged = 4 * net.branch_width
+        self.merge = nn.Sequential(*_wide_blocks(merged, _merge_blocks(net), net))
         self.q_head = nn.Linear(net.width, 1)
         _initialise(self, [self.q_head], net)
 
@@ -471,8 +535,7 @@ class Critic(nn.Module):
     def state_features(self, obs: torch.Tensor) -> torch.Tensor:
         """The three state branches' outputs, concatenated: ``(B, n_laser + 2)`` -> ``(B, 3
         branch_width)``."""
-        laser, inv_dist, heading = _split(obs, self.n_laser)
-        return torch.cat([self.laser(laser), self.distance(inv_dist), self.heading(heading)], dim=1)
+        return _state_input(self, *_split(obs, self.n_laser))
 
     def q_from_features(self, features: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """The action branch, the merge and the Q head on precomputed :meth:`state_features`."""
@@ -610,16 +673,23 @@ class DDPGAgent:
         # theta^{Q'} <- theta^Q, theta^{mu'} <- theta^mu (Algorithm 1, line 2)
         self.target_actor = copy.deepcopy(self.actor).requires_grad_(False)
         self.target_critic = copy.deepcopy(self.critic).requires_grad_(False)
+        # TD3: a second critic and its target; the actor follows the first one (Fujimoto et al. 2018)
+        self.critics = [self.critic]
+        self.target_critics = [self.target_critic]
+        if config.td3:
+            self.critics.append(Critic(config.net).eval())
+            self.target_critics.append(copy.deepcopy(self.critics[1]).requires_grad_(False))
         self._actor_norms = [m for m in self.actor.modules() if isinstance(m, nn.BatchNorm1d)]
-        self._critic_norms = [m for m in self.critic.modules() if isinstance(m, nn.BatchNorm1d)]
+        self._critic_norms = [
+            m for critic in self.critics for m in critic.modules() if isinstance(m, nn.BatchNorm1d)
+        ]
         if config.actor_bn_frozen_stats:
             for module in self._actor_norms:
                 module.momentum = 0.0  # running <- (1 - 0) running + 0 batch: never moves
         self._actor_params = list(self.actor.parameters())
-        weights = [p for name, p in self.critic.named_parameters() if name.endswith("weight") and p.ndim == 2]
-        others = [
-            p for name, p in self.critic.named_parameters() if not (name.endswith("weight") and p.ndim == 2)
-        ]
+        named = [item for critic in self.critics for item in critic.named_parameters()]
+        weights = [p for name, p in named if name.endswith("weight") and p.ndim == 2]
+        others = [p for name, p in named if not (name.endswith("weight") and p.ndim == 2)]
         self.actor_optimizer = torch.optim.Adam(self._actor_params, lr=config.actor_lr, fused=True)
         self.critic_optimizer = torch.optim.Adam(
             [dict(params=weights, weight_decay=config.critic_l2), dict(params=others, weight_decay=0.0)],
@@ -627,7 +697,10 @@ class DDPGAgent:
             fused=True,
         )
         self._soft_actor = _soft_pairs(self.target_actor, self.actor)
-        self._soft_critic = _soft_pairs(self.target_critic, self.critic)
+        pairs = [_soft_pairs(t, c) for t, c in zip(self.target_critics, self.critics)]
+        self._soft_critic = ([t for p in pairs for t in p[0]], [c for p in pairs for c in p[1]])
+        self._critic_steps = 0
+        self._q_mu = torch.full((), math.nan)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         """The deterministic action ``mu(s)`` (eval mode) of one flat state: ``(obs_dim,)`` -> ``(2,)``."""
@@ -636,10 +709,22 @@ class DDPGAgent:
 
     def targets(self, rewards: torch.Tensor, next_obs: torch.Tensor, terminal: torch.Tensor) -> torch.Tensor:
         """``y = r`` where ``terminal``, else ``r + gamma Q'(s', mu'(s'))`` (eq. 4.10 with the A11 mask);
-        ``rewards (B,)``, ``next_obs (B, obs_dim)``, ``terminal (B,)`` bool -> ``(B,)``."""
+        ``rewards (B,)``, ``next_obs (B, obs_dim)``, ``terminal (B,)`` bool -> ``(B,)``.
+
+        With ``td3``, ``mu'(s')`` gains clipped Gaussian noise and is clipped to the action box
+        (target-policy smoothing), and ``Q'`` is the smaller of the two target critics."""
+        config = self.config
         with torch.no_grad():
-            next_q = self.target_critic.q(next_obs, self.target_actor.act(next_obs)).squeeze(1)
-            return torch.where(terminal, rewards, rewards + self.config.gamma * next_q)
+            next_action = self.target_actor.act(next_obs)
+            if config.td3:
+                smoothing = torch.randn_like(next_action) * config.target_noise
+                smoothing = smoothing.clamp(-config.target_noise_clip, config.target_noise_clip)
+                next_action = torch.maximum(torch.minimum(next_action + smoothing, _ACTION_HIGH), _ACTION_LOW)
+            next_q = torch.stack(
+                [critic.q(next_obs, next_action).squeeze(1) for critic in self.target_critics]
+            )
+            next_q = next_q.min(dim=0).values
+            return torch.where(terminal, rewards, rewards + config.gamma * next_q)
 
     def update(
         self,
@@ -653,15 +738,21 @@ class DDPGAgent:
         (0-d tensors, detached: reading them with ``.item()`` is left to the caller).
 
         Shapes: ``obs, next_obs (B, obs_dim)``, ``actions (B, 2)``, ``rewards (B,)``, ``terminal (B,)`` bool.
+        With ``td3``, the loss is the sum of both critics' and an update that leaves the actor alone
+        returns the ``Q(s, mu(s))`` of the last one that did not (NaN before the first).
         """
         y = self.targets(rewards, next_obs, terminal)
-        # critic: minimise (1/N) sum (y_i - Q(s_i, a_i))^2 (eq. 4.7), BN on batch statistics
+        # critic: minimise (1/N) sum (y_i - Q(s_i, a_i))^2 (eq. 4.7), BN on batch statistics; with
+        # td3 both critics regress on the same targets
         _set_norm_training(self._critic_norms, True)
-        critic_loss = F.mse_loss(self.critic.q(obs, actions).squeeze(1), y)
+        critic_loss = sum(F.mse_loss(critic.q(obs, actions).squeeze(1), y) for critic in self.critics)
         self.critic_optimizer.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_optimizer.step()
         _set_norm_training(self._critic_norms, False)
+        self._critic_steps += 1
+        if self.config.td3 and (self._critic_steps - 1) % self.config.policy_delay:
+            return critic_loss.detach(), self._q_mu  # TD3: the actor and the targets wait
         # actor: ascend (1/N) sum Q(s_i, mu(s_i)) (eq. 4.9), the critic in eval mode; only the
         # actor's parameters receive gradients, and the critic's state branches, which do not
         # depend on the action, run without autograd
@@ -677,7 +768,8 @@ class DDPGAgent:
         with torch.no_grad():
             torch._foreach_lerp_(self._soft_actor[0], self._soft_actor[1], self.config.tau)
             torch._foreach_lerp_(self._soft_critic[0], self._soft_critic[1], self.config.tau)
-        return critic_loss.detach(), q_mu.detach()
+        self._q_mu = q_mu.detach()
+        return critic_loss.detach(), self._q_mu
 
 
 # --- evaluation -------------------------------------------------------------------------------------
@@ -819,7 +911,8 @@ def train(
 ) -> DDPGResult:
     """Train the actor and critic on ``env`` by Algorithm 1 (one update per step after the warm-up).
 
-    Each step: ``a_t = clip(mu(s_t) + epsilon N_t)`` to ``env.action_space`` (eq. 5.2, spec A7),
+    Each step: ``a_t = clip(mu(s_t) + epsilon N_t)`` to ``env.action_space`` (eq. 5.2, spec A7; a
+    uniform draw from the box until ``warmup`` transitions are stored when ``warmup_actions="uniform"``),
     execute it, store ``(s_t, a_t, r_t, s_{t+1}, terminated)`` in the FIFO buffer (the clipped
     action), and, once ``warmup`` transitions are stored, make ``updates_per_step``
     :meth:`DDPGAgent.update` calls on minibatches drawn uniformly (with replacement). An episode
@@ -879,6 +972,7 @@ def train(
     agent = DDPGAgent(config)  # Algorithm 1, lines 1-2
     low = env.action_space.low.astype(np.float32)
     high = env.action_space.high.astype(np.float32)
+    uniform_warmup = config.warmup_actions == "uniform"
 
     evaluations: dict[str, list] = {key: [] for key in ("step", *_EVAL_KEYS)}
     seeds = eval_seeds(config)
@@ -939,7 +1033,10 @@ def train(
         if ep_epsilon is None:
             ep_epsilon = epsilon
         mu = agent.act(obs)
-        action = np.clip(exploration(mu, epsilon), low, high).astype(np.float32)
+        if uniform_warmup and len(buffer) < config.warmup:
+            action = exploration.rng.uniform(low, high).astype(np.float32)
+        else:
+            action = np.clip(exploration(mu, epsilon), low, high).astype(np.float32)
         ep_noise += float(np.abs(action - mu).mean())
 
         next_obs, reward, terminated, truncated, info = env.step(action)

@@ -335,6 +335,14 @@ class NavConfig:
         choices=SHAPINGS,
     )
     step_cost: float = setting(0.01, "REC C7", 'per-step cost of shaping="none"', low=0.0, high=1e6)
+    reward_progress: float = setting(
+        0.0,
+        "REC (Tai et al. 2017; issue 19)",
+        "c of the progress term c (d_{t-1} - d_t) added to every non-terminal step's reward [1/m]; "
+        "0: the thesis's reward",
+        low=0.0,
+        high=1e6,
+    )
     # --- observation (thesis sec. 5.2.1, spec sec. 3.2) ---
     distance_feature: str = setting(
         "reciprocal",
@@ -666,6 +674,7 @@ def nav_reward(
     goal: bool = False,
     collision: bool = False,
     initial_distance: float | None = None,
+    previous_distance: float | None = None,
 ) -> float:
     """The reward of eq. 5.3 (thesis sec. 5.2.2) at a post-step state, under ``config``'s reading.
 
@@ -673,14 +682,21 @@ def nav_reward(
     ``-d_hat / n**2`` (``"ratio"``) or ``-d_hat * n**2`` (``"product"``), where ``d_hat`` is ``d``
     divided by the arena diagonal, by ``initial_distance`` or by nothing, and ``n`` is
     ``min_range`` clipped to ``[reward_n_min, max_range]`` metres (divided by ``max_range`` when
-    ``reward_n_units="normalized"``); with ``shaping="none"`` it is ``-step_cost``.
+    ``reward_n_units="normalized"``); with ``shaping="none"`` it is ``-step_cost``. With
+    ``reward_progress = c > 0`` the step term also gains ``c (previous_distance - d)``, the progress
+    toward the target over the step (Tai et al. 2017; not in the thesis).
     """
     if collision:
         return float(config.reward_collision)
     if goal:
         return float(config.reward_goal)
+    progress = 0.0
+    if config.reward_progress > 0.0:
+        if previous_distance is None:
+            raise ValueError("reward_progress > 0 needs previous_distance")
+        progress = config.reward_progress * (float(previous_distance) - float(d))
     if config.shaping == "none":
-        return -float(config.step_cost)
+        return progress - float(config.step_cost)
     if config.reward_dist_norm == "diagonal":
         d_hat = d / config.diagonal
     elif config.reward_dist_norm == "initial_distance":
@@ -692,7 +708,7 @@ def nav_reward(
     n = min(max(min_range, config.reward_n_min), config.max_range)
     if config.reward_n_units == "normalized":
         n /= config.max_range
-    return float(-d_hat / (n * n) if config.reward_form == "ratio" else -d_hat * n * n)
+    return progress + float(-d_hat / (n * n) if config.reward_form == "ratio" else -d_hat * n * n)
 
 
 class LayoutError(RuntimeError):
@@ -799,7 +815,7 @@ class MaplessNavEnv(gym.Env):
         self._ranges = np.full(cfg.n_beams, cfg.max_range)
         self._steps = 0
         self._path_length = 0.0
-        self._d0 = 0.0
+        self._d0 = self._d_prev = 0.0
         self._life_goals = 0
 
     # ---- public read-only views ----
@@ -1290,6 +1306,7 @@ class MaplessNavEnv(gym.Env):
         self._steps, self._path_length = 0, 0.0
         self._trajectory = [(x, y)]
         self._d0, heading = self._target_polar(x, y, yaw)
+        self._d_prev = self._d0
         self._ranges = self._measure()
         d_est, h_est = self._estimated_polar()
         obs = self.observation_from(self._ranges, d_est, h_est, self._prev_action)
@@ -1351,7 +1368,16 @@ class MaplessNavEnv(gym.Env):
         terminated = collision or goal
         truncated = not terminated and self._steps >= cfg.max_steps
         outcome = "collision" if collision else "goal" if goal else "timeout" if truncated else "none"
-        reward = nav_reward(cfg, d, min_range, goal=goal, collision=collision, initial_distance=self._d0)
+        reward = nav_reward(
+            cfg,
+            d,
+            min_range,
+            goal=goal,
+            collision=collision,
+            initial_distance=self._d0,
+            previous_distance=self._d_prev,
+        )
+        self._d_prev = d
         if outcome == "goal":
             self._life_goals += 1
         d_est, h_est = self._estimated_polar()
