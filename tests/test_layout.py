@@ -9,13 +9,14 @@ the Background (the chapter every Part's methods start from) but never on anothe
 
 from __future__ import annotations
 
-import ast
 import json
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+
+from thesis_lib.core import sources
 
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "thesis_lib"
 PARTS = ("background", "pvf", "navigation", "highway")
@@ -36,44 +37,8 @@ DEFERRED = {
 }
 
 
-def _module_name(path: Path) -> str:
-    parts = ("thesis_lib", *path.relative_to(PACKAGE).with_suffix("").parts)
-    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
-
-
-MODULES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
-
-
-def _is_type_checking(node: ast.If) -> bool:
-    return isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING"
-
-
-def _imports(path: Path) -> list[tuple[str, bool]]:
-    """``(imported thesis_lib module, inside a function?)`` for every import in ``path``."""
-    found: list[tuple[str, bool]] = []
-
-    def visit(node: ast.AST, in_function: bool) -> None:
-        if isinstance(node, ast.If) and _is_type_checking(node):
-            return
-        if isinstance(node, ast.Import):
-            found.extend((a.name, in_function) for a in node.names if a.name.startswith("thesis_lib"))
-        elif (
-            isinstance(node, ast.ImportFrom)
-            and node.level == 0
-            and (node.module or "").startswith("thesis_lib")
-        ):
-            for alias in node.names:
-                sub = f"{node.module}.{alias.name}"
-                found.append((sub if sub in MODULES else node.module, in_function))
-        inner = in_function or isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.Lambda)
-        for child in ast.iter_child_nodes(node):
-            visit(child, inner)
-
-    visit(ast.parse(path.read_text()), False)
-    return found
-
-
-GRAPH = {name: _imports(path) for name, path in MODULES.items()}
+MODULES = sources.modules()
+GRAPH = {name: sources.imports(name) for name in MODULES}
 
 
 def _place(module: str) -> tuple[str, int]:

@@ -8,7 +8,6 @@ import pytest
 
 from thesis_lib import book, cli
 from thesis_lib.core import references, registry
-from thesis_lib.highway import deeptraffic as dt
 from thesis_lib.highway import experiments as highway
 from thesis_lib.highway import scale as highway_scale
 from thesis_lib.navigation import ablation as ab
@@ -34,8 +33,12 @@ def toy(monkeypatch, tmp_path):
             lambda: {"curve": np.array([1.5, np.nan]), "n": np.int64(4)},
             lambda: current["config"],
             tmp_path,
+            check=lambda: {"n": current["n"]},
+            check_doc="repeats n",
+            module="thesis_lib.core.stats",
         ),
     )
+    current["n"] = 4
     return current, tmp_path
 
 
@@ -73,6 +76,40 @@ def test_a_stored_run_of_another_configuration_is_stale_and_says_where(toy):
         references.load("nope", directory=directory)
 
 
+def test_a_stored_run_knows_its_code_and_a_change_needs_a_revalidation_or_a_new_record(toy, monkeypatch):
+    current, directory = toy
+    references.store("toy", directory=directory)
+    record = json.loads((directory / "toy.json").read_text())
+    code = record["provenance"]["code"]
+    assert "core/stats.py" in code
+    assert "core/references.py" not in code and not any(f.startswith("plots") for f in code)
+    references.load("toy", directory=directory)  # the code has not moved
+    changed = {**code, "core/stats.py": "0" * 12}
+    monkeypatch.setattr(references.StoredSpec, "code", lambda self: changed)
+    with pytest.raises(
+        references.StaleReference, match=r"core/stats\.py changed since.*--revalidate.*repeats n"
+    ):
+        references.load("toy", directory=directory)
+    current["n"] = 5  # the check no longer gives the stored piece: only a new record mends it
+    with pytest.raises(references.StaleReference, match="re-computed n differ.*store toy"):
+        references.revalidate("toy", directory=directory)
+    current["n"] = 4
+    references.revalidate("toy", directory=directory)
+    run = references.load("toy", directory=directory)
+    assert run.provenance["revalidated"]["code"] == changed and run.provenance["revalidated"]["piece"] == [
+        "n"
+    ]
+    assert run.provenance["code"] == code  # what it was made with stays on record
+
+
+def test_every_check_of_a_shipped_stored_run_repeats_its_piece():
+    for name, stored in references.STORED.items():
+        if stored.check is not None:
+            run = references.load(name)
+            piece = registry.to_jsonable(stored.check())
+            assert piece and all(run.data[key] == value for key, value in piece.items()), name
+
+
 def test_the_command_line_lists_stored_runs_and_refuses_an_unknown_one(capsys):
     assert cli.main(["store", "no-such-run"]) == 2
     assert "unknown stored run" in capsys.readouterr().err
@@ -91,19 +128,11 @@ def test_every_stored_run_matches_the_configuration_the_library_runs_now():
         assert run.provenance["wall_time_s"] > 0
 
 
-def test_the_stored_thesis_scale_run_has_its_protocol_sizes_and_repeats_its_batch():
+def test_the_stored_thesis_scale_run_has_its_protocol_sizes():
     run = references.load(highway_scale.REFERENCE)
     config = highway.protocol("thesis")
     assert len(run.array("batch_r", "mean")) == len(run.array("batch_e", "mean")) == config.fqi_iterations
     assert run.array("seed_means").shape == (5, len(highway.seed_checkpoints(config)))
-    # the same seed gives the same batch R today: the simulator and its seeding have not moved
-    batch = highway.collect_batch(
-        dt.fixed_policy("random", seed=highway.BASE_SEED),
-        config.env,
-        config.batch_transitions,
-        highway.BASE_SEED,
-    )
-    assert float(batch.rewards.mean()) == run.data["rewards_r_mean"]
 
 
 def test_stored_evaluations_come_back_as_the_arrays_they_were():

@@ -122,10 +122,12 @@ def stored_runs() -> dict[str, tuple[str, str]]:
     }
 
 
-def store(name: str) -> Path:
-    """Recompute the stored run ``name`` with the library as it is, and write its JSON file."""
+def store(name: str, *, revalidate: bool = False) -> Path:
+    """Recompute the stored run ``name`` with the library as it is, and write its JSON file; with
+    ``revalidate``, repeat only its cheap check and record that today's code gives the same piece
+    (:func:`thesis_lib.core.references.revalidate`)."""
     runs = stored_runs()
     if name not in runs:
         raise ValueError(f"unknown stored run {name!r}; stored runs: {', '.join(sorted(runs))}")
     importlib.import_module(runs[name][1])
-    return references.store(name)
+    return references.revalidate(name) if revalidate else references.store(name)

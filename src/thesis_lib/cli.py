@@ -3,7 +3,9 @@
 - ``list``: every registered figure id with the notebook that shows it;
 - ``reproduce ID [--profile P] [--out DIR]``: regenerate one figure as PNG (and its data as JSON);
 - ``claims [--part PART] [--profile P] [--json]``: print the claims ledger;
-- ``store NAME``: compute a stored reference run (:mod:`thesis_lib.core.references`) and write its file.
+- ``store NAME [--revalidate]``: compute a stored reference run (:mod:`thesis_lib.core.references`) and
+  write its file; with ``--revalidate``, repeat only its cheap check and accept today's code if the
+  piece comes out as stored.
 """
 
 from __future__ import annotations
@@ -31,6 +33,11 @@ def _parser() -> argparse.ArgumentParser:
     claims.add_argument("--json", action="store_true", help="print JSON instead of a table")
     store = commands.add_parser("store", help="compute a stored reference run and write its JSON file (long)")
     store.add_argument("name", help="a stored run, e.g. highway-thesis-scale (see `list`)")
+    store.add_argument(
+        "--revalidate",
+        action="store_true",
+        help="repeat only the run's cheap check; accept the code as it is now if the piece is unchanged",
+    )
     return parser
 
 
@@ -48,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
             png, data = book.reproduce(args.id, profile=args.profile, out_dir=args.out)
             print(f"wrote {png}\nwrote {data}")
         elif args.command == "store":
-            print(f"wrote {book.store(args.name)}")
+            print(f"wrote {book.store(args.name, revalidate=args.revalidate)}")
         else:
             ledger = book.ledger(args.part, profile=args.profile)
             print(ledger.to_json() if args.json else ledger.to_text())

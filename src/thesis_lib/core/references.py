@@ -10,12 +10,20 @@ with
 - ``config``: the configuration it ran, in JSON form (:func:`thesis_lib.core.registry.to_jsonable`);
 - ``data``: the numbers the chapter plots;
 - ``provenance``: the commit and library fingerprint that computed it, the date, the machine and the
-  wall-clock time (and an optional ``note`` on how it was run).
+  wall-clock time (and an optional ``note`` on how it was run), and ``code``: a hash of every module
+  the computation uses (the module that registers it and everything it imports, read from the
+  sources by :mod:`thesis_lib.core.sources`; presentation modules and this one left out).
 
-:func:`load` compares the stored configuration with the one the library would run now and raises
-:class:`StaleReference` when they differ, so a changed protocol is never set beside an old result
-unnoticed; the tests do the same for every stored run. A stored run is labelled as such wherever the
-book shows it: the build reads it, it does not repeat it.
+:func:`load` refuses a record, with :class:`StaleReference`, when
+
+- the configuration it stores is not the one the library would run now (a changed protocol), or
+- one of the modules it was computed with has changed since (changed code, same protocol), unless the
+  record was re-validated against that code: ``python -m thesis_lib store NAME --revalidate`` repeats
+  the record's stated ``check``, a cheap piece of the computation, and accepts the new code only if
+  the piece comes out exactly as stored. Otherwise the record must be re-made (``store NAME``).
+
+The tests load every stored run, so neither kind of staleness can reach a figure unnoticed. A stored
+run is labelled as such wherever the book shows it: the build reads it, it does not repeat it.
 """
 
 from __future__ import annotations
@@ -33,8 +41,8 @@ from typing import Any
 
 import numpy as np
 
-from thesis_lib.core import registry
-from thesis_lib.core.runner import library_fingerprint
+from thesis_lib.core import registry, sources
+from thesis_lib.core.runner import is_presentation, library_fingerprint
 
 
 class StaleReference(ValueError):
@@ -78,19 +86,49 @@ class StoredSpec:
     compute: Callable[[], dict[str, Any]]
     config: Callable[[], Any]
     directory: Path
+    check: Callable[[], dict[str, Any]] | None = None
+    check_doc: str = ""
+    module: str | None = None
+
+    def code(self) -> dict[str, str]:
+        """``{module file: hash}`` of the code the computation uses (see the module docstring): the
+        closure of ``module``, by default the module that defines ``compute``."""
+        used = [
+            m
+            for m in sources.closure(self.module or self.compute.__module__)
+            if m != __name__ and not is_presentation(_relative(m))
+        ]
+        return sources.fingerprints(used)
+
+
+def _relative(module: str) -> str:
+    return sources.modules()[module].relative_to(sources.PACKAGE).as_posix()
 
 
 STORED: dict[str, StoredSpec] = {}
 
 
-def register_stored(name: str, *, notebook: str, config: Callable[[], Any], directory: Path):
+def register_stored(
+    name: str,
+    *,
+    notebook: str,
+    config: Callable[[], Any],
+    directory: Path,
+    check: Callable[[], dict[str, Any]] | None = None,
+):
     """Decorator registering ``compute() -> data`` as the stored run ``name`` of configuration ``config()``,
-    kept in ``directory`` (its Part's ``stored/`` folder)."""
+    kept in ``directory`` (its Part's ``stored/`` folder).
+
+    ``check() -> piece``, if given, re-computes cheaply a piece of the data: ``piece`` maps some keys of
+    ``data`` to the values they must hold (its docstring says what it repeats). It lets
+    :func:`revalidate` accept a change of code that leaves the piece as it was.
+    """
 
     def decorator(compute: Callable[[], dict[str, Any]]) -> Callable[[], dict[str, Any]]:
         if name in STORED:
             raise ValueError(f"stored run {name!r} is registered twice")
-        STORED[name] = StoredSpec(name, notebook, compute, config, directory)
+        doc = (check.__doc__ or "").strip().split("\n\n")[0] if check is not None else ""
+        STORED[name] = StoredSpec(name, notebook, compute, config, directory, check, " ".join(doc.split()))
         return compute
 
     return decorator
@@ -135,6 +173,7 @@ def store(name: str, *, directory: Path | None = None) -> Path:
         "command": f"python -m thesis_lib store {name}",
         "commit": _commit(),
         "library": library_fingerprint(),
+        "code": stored.code(),
     }
     start = time.perf_counter()
     data = stored.compute()
@@ -155,12 +194,8 @@ def store(name: str, *, directory: Path | None = None) -> Path:
     return target
 
 
-def load(name: str, *, directory: Path | None = None) -> StoredRun:
-    """The stored run ``name``, checked against the configuration the library would run now.
-
-    Raises :class:`StaleReference` if the file is missing or its configuration differs (naming the
-    differing fields and the command that recomputes it).
-    """
+def _read(name: str, directory: Path | None) -> dict[str, Any]:
+    """The record of ``name``, its configuration checked against the one the library would run now."""
     stored = spec(name)
     source = path(name, directory)
     command = f"python -m thesis_lib store {name}"
@@ -174,7 +209,62 @@ def load(name: str, *, directory: Path | None = None) -> StoredRun:
             f"stored run {name!r} was computed with another configuration (differs at "
             f"{', '.join(fields[:6])}); recompute it with `{command}`"
         )
-    return StoredRun(name, record["config"], record["data"], record["provenance"])
+    return record
+
+
+def load(name: str, *, directory: Path | None = None) -> StoredRun:
+    """The stored run ``name``, checked against the configuration and the code the library has now.
+
+    Raises :class:`StaleReference` if the file is missing, if its configuration differs (naming the
+    differing fields), or if a module it was computed with has changed since it was made or last
+    re-validated (naming the modules); the message gives the command that mends it.
+    """
+    stored = spec(name)
+    record = _read(name, directory)
+    provenance = record["provenance"]
+    code = stored.code()
+    accepted = [provenance.get("code"), provenance.get("revalidated", {}).get("code")]
+    if code not in accepted:
+        known = accepted[1] or accepted[0] or {}
+        changed = sorted(f for f in set(code) | set(known) if code.get(f) != known.get(f))
+        mend = f"re-make it with `python -m thesis_lib store {name}`"
+        if stored.check is not None:
+            mend = f"`python -m thesis_lib store {name} --revalidate` ({stored.check_doc}), or {mend}"
+        raise StaleReference(
+            f"stored run {name!r} was computed with other code: {', '.join(changed) or 'no code record'} "
+            f"changed since; {mend}"
+        )
+    return StoredRun(name, record["config"], record["data"], provenance)
+
+
+def revalidate(name: str, *, directory: Path | None = None) -> Path:
+    """Repeat the stored run's ``check`` and, if its piece comes out exactly as stored, record that the
+    code the library has now gives it (``provenance["revalidated"]``); return the file's path.
+
+    Raises :class:`StaleReference` if the run has no check, if its configuration differs, or if the
+    piece differs (naming the keys): then only re-making the record mends it.
+    """
+    stored = spec(name)
+    if stored.check is None:
+        raise StaleReference(f"stored run {name!r} has no cheap check; re-make it with `store {name}`")
+    record = _read(name, directory)
+    piece = registry.to_jsonable(stored.check())
+    differing = sorted(k for k, v in piece.items() if record["data"].get(k) != v)
+    if differing:
+        raise StaleReference(
+            f"stored run {name!r}: the re-computed {', '.join(differing)} differ from the stored ones; "
+            f"re-make it with `python -m thesis_lib store {name}`"
+        )
+    record["provenance"]["revalidated"] = {
+        "commit": _commit(),
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d"),
+        "code": stored.code(),
+        "piece": sorted(piece),
+        "what": stored.check_doc,
+    }
+    target = path(name, directory)
+    target.write_text(json.dumps(record, indent=1) + "\n")
+    return target
 
 
 def _differences(stored: Any, expected: Any, prefix: str = "") -> list[str]:

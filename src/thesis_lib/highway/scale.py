@@ -129,7 +129,25 @@ def _summary(experiment: highway.FQIExperiment, extra: list[np.ndarray]) -> dict
     }
 
 
-@register_stored(REFERENCE, notebook=highway.NOTEBOOK_FQI, config=reference_config, directory=STORED_DIR)
+def thesis_scale_check() -> dict:
+    """Collects batch R of the thesis scale again from its seed and repeats its mean reward exactly
+    (the simulator, the random policy and the seeding have not moved; about a minute).
+
+    FQI itself is not repeated: that is the hour the stored run saves.
+    """
+    config = highway.protocol(REFERENCE_PROFILE)
+    policy = dt.fixed_policy("random", seed=highway.BASE_SEED)
+    batch = highway.collect_batch(policy, config.env, config.batch_transitions, highway.BASE_SEED)
+    return {"rewards_r_mean": float(batch.rewards.mean())}
+
+
+@register_stored(
+    REFERENCE,
+    notebook=highway.NOTEBOOK_FQI,
+    config=reference_config,
+    directory=STORED_DIR,
+    check=thesis_scale_check,
+)
 def thesis_scale_run() -> dict:
     """FQI on batches R and E at the thesis scale, and batch R under its other seeds (long: about an
     hour on two cores; the jobs run side by side, one process per core, and are cached)."""

@@ -190,7 +190,32 @@ def _trained(profile: str | None, names: tuple[str, ...]) -> tuple[dict, dict]:
     return {name: _eval_curve(r) for name, r in runs.items()}, evals
 
 
-@register_stored(STORED_ABLATIONS, notebook=NOTEBOOK, config=stored_config, directory=STORED_DIR)
+#: env steps of the stored run's cheap check
+CHECK_STEPS = 2_000
+
+
+def _first_episodes(run: nav.TrainRun) -> dict:
+    """Outcomes and returns of the training episodes that ended within the first ``CHECK_STEPS`` steps."""
+    episodes = run.result.episodes
+    first = episodes["global_step"] <= CHECK_STEPS
+    return {"outcomes": episodes["outcome"][first].tolist(), "returns": episodes["return"][first].tolist()}
+
+
+def stored_check() -> dict:
+    """Trains the first stored ablation for its first 2,000 steps and repeats its training episodes'
+    outcomes and returns in that span, bit for bit (about 30 s).
+
+    A run's first steps do not depend on its length: evaluations draw on none of the training's
+    random streams, so the short run plays the long one's first episodes.
+    """
+    _, config, seed = ablation_jobs(STORED_PROFILE, stored_names())[0]
+    short = dataclasses.replace(config, agent=dataclasses.replace(config.agent, total_steps=CHECK_STEPS))
+    return {"check": _first_episodes(nav.train_run(short, seed))}
+
+
+@register_stored(
+    STORED_ABLATIONS, notebook=NOTEBOOK, config=stored_config, directory=STORED_DIR, check=stored_check
+)
 def stored_ablation_runs() -> dict:
     """The ablations the book profile does not train while building, trained and evaluated at that
     profile (five runs of 30,000 steps, one of them at the wider widths: about 20 minutes on two cores)."""
@@ -199,7 +224,9 @@ def stored_ablation_runs() -> dict:
         desc="stored ablations",
     )
     curves, evals = _trained(STORED_PROFILE, stored_names())
+    _, config, seed = ablation_jobs(STORED_PROFILE, stored_names())[0]
     return {
+        "check": _first_episodes(nav.trained(config, seed)),
         "curves": {name: {"steps": c.steps, "success": c.success} for name, c in curves.items()},
         "evals": [
             {"name": name, "suite": suite, "seeds": [dataclasses.asdict(e) for e in per_seed]}

@@ -317,6 +317,13 @@ class DDPGConfig:
         integer=True,
         low=0,
     )
+    reward_scale: float = setting(
+        1.0,
+        "REC (issue 19)",
+        "the learner sees reward_scale * r (the logs keep r); 1: the thesis's rewards as they are",
+        low=0.0,
+        low_open=True,
+    )
     warmup_actions: str = setting(
         "policy",
         "THESIS Algorithm 1 / REC (issue 19)",
@@ -1041,7 +1048,8 @@ def train(
 
         next_obs, reward, terminated, truncated, info = env.step(action)
         next_obs = np.asarray(next_obs, dtype=np.float32)
-        buffer.add(obs, action, float(reward), next_obs, bool(terminated))  # terminal = goal/collision only
+        # terminal = goal/collision only; the learner sees the scaled reward
+        buffer.add(obs, action, float(reward) * config.reward_scale, next_obs, bool(terminated))
         ep_return += float(reward)
         ep_steps += 1
         if "min_range" in info:
