@@ -2,9 +2,12 @@ import json
 import subprocess
 import sys
 
-from thesis_lib import book
+import pytest
+
+from thesis_lib import book, cli
 from thesis_lib.cli import main
 from thesis_lib.core import registry
+from thesis_lib.navigation import agents, env
 
 
 def test_list_shows_every_figure_with_its_notebook(capsys):
@@ -78,3 +81,36 @@ def test_reproduce_keeps_dots_of_figure_ids(tmp_path, monkeypatch):
         "pvf_fig-6.22.png",
         "pvf_fig-6.22.json",
     }
+
+
+def test_navigation_evaluate_prints_the_three_rates_with_intervals(capsys):
+    assert cli.NAV_AGENTS == agents.AGENTS and cli.NAV_SUITES == env.SUITES
+    argv = ["navigation", "evaluate", "--agent", "heuristic", "--episodes", "12", "--seed", "2024", "--json"]
+    assert main([*argv, "--profile", "smoke"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["agent"] == "heuristic" and result["suite"] == "E0" and result["episodes"] == 12
+    rates = [result[k]["rate"] for k in ("goal", "collision", "timeout")]
+    assert sum(rates) == 1.0 and all(12 * r == round(12 * r) for r in rates)
+    for k in ("goal", "collision", "timeout"):
+        assert result[k]["low"] <= result[k]["rate"] <= result[k]["high"]
+    # the working agent: every training seed of the profile plays the same episodes
+    argv = ["navigation", "evaluate", "--agent", "working", "--episodes", "3", "--profile", "smoke", "--json"]
+    assert main(argv) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert len(result["training_seeds"]) == 2 and result["episodes"] == 6
+
+
+def test_navigation_evaluate_names_the_flag_and_the_valid_values(capsys):
+    for argv, flag, valid in (
+        (["--agent", "best"], "--agent", "heuristic"),
+        (["--agent", "thesis", "--suite", "E9"], "--suite", "E4-60"),
+        (["--agent", "thesis", "--sensor", "sonar"], "--sensor", "depth"),
+        (["--agent", "thesis", "--episodes", "0"], "--episodes", "positive integer"),
+        (["--agent", "thesis", "--seed", "-1"], "--seed", "non-negative"),
+    ):
+        with pytest.raises(SystemExit):
+            main(["navigation", "evaluate", *argv])
+        err = capsys.readouterr().err
+        assert flag in err and valid in err, err
+    assert main(["navigation", "evaluate", "--agent", "sb3", "--sensor", "depth"]) == 2
+    assert "laser only" in capsys.readouterr().err

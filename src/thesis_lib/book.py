@@ -122,6 +122,11 @@ def stored_runs() -> dict[str, tuple[str, str]]:
     }
 
 
+def navigation_evaluate(agent: str, **options) -> dict:
+    """Part II: ``agent``'s outcome rates on a suite (:func:`thesis_lib.navigation.agents.evaluate_agent`)."""
+    return importlib.import_module("thesis_lib.navigation.agents").evaluate_agent(agent, **options)
+
+
 def store(name: str, *, revalidate: bool = False) -> Path:
     """Recompute the stored run ``name`` with the library as it is, and write its JSON file; with
     ``revalidate``, repeat only its cheap check and record that today's code gives the same piece

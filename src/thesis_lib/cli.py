@@ -1,20 +1,30 @@
-"""Command line: ``python -m thesis_lib {list, reproduce, claims, store}``.
+"""Command line: ``python -m thesis_lib {list, reproduce, claims, store, navigation}``.
 
 - ``list``: every registered figure id with the notebook that shows it;
 - ``reproduce ID [--profile P] [--out DIR]``: regenerate one figure as PNG (and its data as JSON);
 - ``claims [--part PART] [--profile P] [--json]``: print the claims ledger;
 - ``store NAME [--revalidate]``: compute a stored reference run (:mod:`thesis_lib.core.references`) and
   write its file; with ``--revalidate``, repeat only its cheap check and accept today's code if the
-  piece comes out as stored.
+  piece comes out as stored;
+- ``navigation evaluate --agent A --sensor S --suite E --episodes N --seed S [--profile P] [--json]``:
+  a Part II agent's goal, collision and time-out rates on fixed episodes of a suite, with 95%
+  intervals (:mod:`thesis_lib.navigation.agents`; the agent is trained as the book trains it, or read
+  from the cache).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 from thesis_lib import book
 from thesis_lib.core.profiles import PROFILES
+
+#: ``navigation evaluate``'s choices (thesis_lib.navigation.agents.AGENTS and env.SUITES; named here so
+#: that the command line imports no Part until a command needs one, which a test checks)
+NAV_AGENTS = ("working", "thesis", "heuristic", "sb3")
+NAV_SUITES = ("E0", "E1", "E2", "E3", "E4-40", "E4-60")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -38,7 +48,49 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="repeat only the run's cheap check; accept the code as it is now if the piece is unchanged",
     )
+    navigation = commands.add_parser("navigation", help="Part II: evaluate a trained agent")
+    actions = navigation.add_subparsers(dest="action", required=True)
+    evaluate = actions.add_parser("evaluate", help="an agent's outcome rates on fixed episodes of a suite")
+    evaluate.add_argument("--agent", required=True, choices=NAV_AGENTS, help="which agent")
+    evaluate.add_argument("--sensor", default="laser", choices=("laser", "depth"), help="default: laser")
+    evaluate.add_argument("--suite", default="E0", choices=NAV_SUITES, help="default: E0")
+    evaluate.add_argument("--episodes", type=_positive, default=100, help="episodes per policy (default 100)")
+    evaluate.add_argument(
+        "--seed", type=_non_negative, default=5_300, help="seed of the episodes (default 5300, the book's)"
+    )
+    evaluate.add_argument("--profile", choices=PROFILES, help="default: $THESIS_PROFILE or book")
+    evaluate.add_argument("--json", action="store_true", help="print JSON instead of a table")
     return parser
+
+
+def _positive(value: str) -> int:
+    """An argparse type: an integer of at least 1."""
+    if not value.lstrip("+").isdigit() or int(value) < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value!r}")
+    return int(value)
+
+
+def _non_negative(value: str) -> int:
+    """An argparse type: an integer of at least 0."""
+    if not value.lstrip("+").isdigit():
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value!r}")
+    return int(value)
+
+
+def _rates_table(result: dict) -> str:
+    lines = [
+        f"{result['agent']} agent, {result['sensor']}, suite {result['suite']}, profile {result['profile']}: "
+        f"{result['episodes']} episodes"
+        + (
+            f" (training seeds {', '.join(map(str, result['training_seeds']))})"
+            if result["training_seeds"]
+            else ""
+        )
+    ]
+    for outcome in ("goal", "collision", "timeout"):
+        r = result[outcome]
+        lines.append(f"  {outcome:<9} {r['rate']:6.1%}   95% interval {r['low']:.1%} to {r['high']:.1%}")
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -54,6 +106,16 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "reproduce":
             png, data = book.reproduce(args.id, profile=args.profile, out_dir=args.out)
             print(f"wrote {png}\nwrote {data}")
+        elif args.command == "navigation":
+            result = book.navigation_evaluate(
+                args.agent,
+                sensor=args.sensor,
+                suite_name=args.suite,
+                episodes=args.episodes,
+                seed=args.seed,
+                profile=args.profile,
+            )
+            print(json.dumps(result, indent=1) if args.json else _rates_table(result))
         elif args.command == "store":
             print(f"wrote {book.store(args.name, revalidate=args.revalidate)}")
         else:

@@ -79,7 +79,8 @@ BUDGETS: Mapping[str, Mapping[str, Mapping[str, int]]] = MappingProxyType(
         ),
         "navigation": MappingProxyType(
             {
-                # thesis 001 ch. 5, reconstructed (spec sec. 5.6, 8.1): env steps of a training run, the
+                # thesis 001 ch. 5, reconstructed (spec sec. 5.6, 8.1): env steps of a training run (the
+                # thesis's recipe; working_steps and working_seeds: the working agent of issue 19), the
                 # networks' widths (the thesis topology at reduced widths: the book trains 128/32, half
                 # the spec's 256/64, and measures the difference in an ablation), batch,
                 # warm-up, the periodic evaluation during training, training seeds per sensor, episodes
@@ -90,6 +91,8 @@ BUDGETS: Mapping[str, Mapping[str, Mapping[str, int]]] = MappingProxyType(
                 "smoke": MappingProxyType(
                     {
                         "train_steps": 1_000,
+                        "working_steps": 1_000,
+                        "working_seeds": 2,
                         "width": 64,
                         "branch_width": 16,
                         "batch_size": 64,
@@ -111,6 +114,8 @@ BUDGETS: Mapping[str, Mapping[str, Mapping[str, int]]] = MappingProxyType(
                 "book": MappingProxyType(
                     {
                         "train_steps": 30_000,
+                        "working_steps": 100_000,
+                        "working_seeds": 3,
                         "width": 128,
                         "branch_width": 32,
                         "batch_size": 64,
@@ -132,6 +137,8 @@ BUDGETS: Mapping[str, Mapping[str, Mapping[str, int]]] = MappingProxyType(
                 "thesis": MappingProxyType(
                     {
                         "train_steps": 300_000,
+                        "working_steps": 300_000,
+                        "working_seeds": 5,
                         "width": 512,
                         "branch_width": 100,
                         "batch_size": 32,

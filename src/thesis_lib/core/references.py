@@ -70,10 +70,16 @@ class StoredRun:
         p = self.provenance
         minutes = p["wall_time_s"] / 60
         note = f" ({p['note']})" if p.get("note") else ""
+        again = p.get("revalidated")
+        checked = (
+            f"; re-validated for the code at commit {again['commit']} on {again['date']}: {again['what']}"
+            if again
+            else ""
+        )
         return (
             f"stored run `{self.name}`: computed by `{p['command']}` at commit {p['commit']} (library "
-            f"{p['library']}) on {p['date']}, {minutes:.0f} min on {p['machine']}{note}; this build read it, "
-            "it did not repeat it"
+            f"{p['library']}) on {p['date']}, {minutes:.0f} min on {p['machine']}{note}{checked}; this build "
+            "read it, it did not repeat it"
         )
 
 

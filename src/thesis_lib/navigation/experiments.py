@@ -31,7 +31,7 @@ from thesis_lib.core.seeding import spawn_seeds
 from thesis_lib.navigation.ddpg import DDPGConfig, DDPGResult, NetConfig, NoiseConfig, train
 from thesis_lib.navigation.env import MaplessNavEnv, NavConfig, suite
 from thesis_lib.navigation.sb3 import ALGOS as SB3_ALGOS
-from thesis_lib.navigation.sb3 import train_sb3
+from thesis_lib.navigation.sb3 import SB3Result, train_sb3
 from thesis_lib.rl.rollout import run_episodes
 
 BASE_SEED = 2018
@@ -93,27 +93,68 @@ def run_config(
     """The training run of ``profile`` for ``sensor``, with optional changes for an ablation.
 
     ``env``, ``agent``, ``net`` and ``noise`` are field changes of :class:`NavConfig`,
-    :class:`DDPGConfig`, :class:`NetConfig` and :class:`NoiseConfig`; ``steps`` overrides the
-    profile's number of env steps.
+    :class:`DDPGConfig`, :class:`NetConfig` and :class:`NoiseConfig` (``agent`` may replace the
+    profile's batch, warm-up and evaluation settings too); ``steps`` overrides the profile's number of
+    env steps.
     """
     if sensor not in SENSORS:
         raise ValueError(f"sensor must be one of {SENSORS}, got {sensor!r}")
     b = budget("navigation", profile)
     net_config = NetConfig(width=b["width"], branch_width=b["branch_width"], **(net or {}))
-    agent_config = DDPGConfig(
-        net=net_config,
-        noise=NoiseConfig(**(noise or {})),
+    settings = dict(
         batch_size=b["batch_size"],
         warmup=b["warmup"],
         total_steps=steps or b["train_steps"],
         eval_every=b["eval_every"],
         eval_episodes=b["eval_episodes"],
-        **(agent or {}),
+    )
+    agent_config = DDPGConfig(
+        net=net_config, noise=NoiseConfig(**(noise or {})), **(settings | (agent or {}))
     )
     return RunConfig(
         env=NavConfig(sensor=sensor, reset_mode="thesis", **(env or {})),
         agent=agent_config,
         label=label or sensor,
+    )
+
+
+#: The ladder from the thesis's recipe to the working agent (issue 19): each rung adds one change to
+#: the rungs before it, as field changes of the env, the agent, the networks and the noise. The
+#: thesis's networks cost about 3.5 times more per update than plain ones, so the networks change
+#: first: every later rung trains at the working agent's budget on several seeds. The last rung is
+#: the working agent.
+LADDER: tuple[tuple[str, dict[str, dict]], ...] = (
+    ("thesis", {}),
+    ("plain networks", {"net": {"topology": "mlp", "norm": "none"}}),
+    ("progress reward", {"env": {"reward_progress": 10.0}}),
+    ("eq. 5.3 dropped", {"env": {"shaping": "none", "step_cost": 0.0}}),
+    (
+        "persistent exploration",
+        {
+            "noise": {"mode": "gaussian", "sigma": 0.2, "eps_decay": 1.0},
+            "agent": {"warmup": 5_000, "warmup_actions": "uniform"},
+        },
+    ),
+    ("learner settings", {"agent": {"tau": 0.005, "actor_lr": 1e-3, "critic_lr": 1e-3, "batch_size": 128}}),
+    ("DDPG + TD3 fixes", {"agent": {"td3": True}}),
+)
+RUNGS: tuple[str, ...] = tuple(name for name, _ in LADDER)
+WORKING = RUNGS[-1]
+
+
+def rung_config(profile: str | None = None, rung: str = WORKING, *, sensor: str = "laser") -> RunConfig:
+    """The run of ladder rung ``rung``: the thesis's run with the changes of every rung up to it, at
+    the working agent's budget (``working_steps``; the first rung keeps the thesis's ``train_steps``)."""
+    if rung not in RUNGS:
+        raise ValueError(f"rung must be one of {RUNGS}, got {rung!r}")
+    changes: dict[str, dict] = {"env": {}, "agent": {}, "net": {}, "noise": {}}
+    for name, step in LADDER[: RUNGS.index(rung) + 1]:
+        for part, fields in step.items():
+            changes[part] |= fields
+    steps = None if rung == RUNGS[0] else budget("navigation", profile)["working_steps"]
+    label = sensor if rung == RUNGS[0] else f"{sensor}, {rung}"
+    return run_config(
+        profile, sensor=sensor, label=label, steps=steps, **{k: v or None for k, v in changes.items()}
     )
 
 
@@ -592,9 +633,13 @@ SB3Config.__doc__ = parameters_docstring(SB3Config)
 
 @dataclass(frozen=True)
 class SB3Run:
+    """A finished stable-baselines3 run: its training log, its trained policy's E0 evaluation, and
+    the trained run itself (:meth:`SB3Result.policy`)."""
+
     episodes: dict[str, np.ndarray]
     e0: Evaluation
     wall_time_s: float
+    result: SB3Result
 
 
 def sb3_run(config: SB3Config, seed: int) -> SB3Run:
@@ -610,7 +655,7 @@ def sb3_run(config: SB3Config, seed: int) -> SB3Run:
     e0 = evaluate_policy(
         result.policy(), suite("E0", sensor=config.env.sensor), episodes=config.eval_episodes, seed=EVAL_SEED
     )
-    return SB3Run(result.episodes, e0, result.wall_time_s)
+    return SB3Run(result.episodes, e0, result.wall_time_s, result)
 
 
 def sb3_config(profile: str | None = None) -> SB3Config:

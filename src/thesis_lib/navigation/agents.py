@@ -1,0 +1,92 @@
+"""The Part's agents by name, and their outcome rates on an evaluation suite (``navigation evaluate``).
+
+A reader who wants to check a number of Part II without a notebook names an agent, a sensor and a
+suite; the agent is trained as the book trains it (or read from the cache of an earlier build) and
+played, deterministically, on fixed-seed episodes of the suite:
+
+- ``working``: the last rung of the ladder (:data:`~thesis_lib.navigation.experiments.LADDER`),
+  every training seed of the profile;
+- ``thesis``: the thesis's recipe as the book reconstructs it, every training seed of the profile;
+- ``heuristic``: the reactive controller (:mod:`thesis_lib.navigation.controller`), no training;
+- ``sb3``: stable-baselines3's DDPG with the thesis recipe's budget (the book's reference line; laser only).
+
+Rates are pooled over the seeds' episodes, each with its 95% Wilson interval.
+"""
+
+from __future__ import annotations
+
+from thesis_lib.core.profiles import budget, current_profile
+from thesis_lib.core.seeding import spawn_seeds
+from thesis_lib.core.stats import wilson_interval
+from thesis_lib.navigation import experiments as nav
+from thesis_lib.navigation.controller import ReactiveController
+from thesis_lib.navigation.env import SUITES, suite
+
+AGENTS: tuple[str, ...] = ("working", "thesis", "heuristic", "sb3")
+
+
+def policies(
+    agent: str, sensor: str = "laser", profile: str | None = None
+) -> list[tuple[int | None, object]]:
+    """``[(training seed, batch policy)]`` of ``agent`` for ``sensor`` under ``profile`` (seed ``None``:
+    the controller, which is not trained)."""
+    if agent not in AGENTS:
+        raise ValueError(f"agent must be one of {', '.join(AGENTS)}; got {agent!r}")
+    if sensor not in nav.SENSORS:
+        raise ValueError(f"sensor must be one of {', '.join(nav.SENSORS)}; got {sensor!r}")
+    if agent == "heuristic":
+        return [(None, ReactiveController(suite("E0", sensor=sensor)))]
+    if agent == "sb3":
+        if sensor != "laser":
+            raise ValueError("the sb3 reference is trained with the laser only; use --sensor laser")
+        run = nav.run_jobs(nav.sb3_run, [(nav.sb3_config(profile), nav.BASE_SEED)], desc="SB3 DDPG")[0]
+        return [(nav.BASE_SEED, run.result.policy())]
+    if agent == "working":
+        seeds = spawn_seeds(nav.BASE_SEED, budget("navigation", profile)["working_seeds"])
+        config = nav.rung_config(profile, nav.WORKING, sensor=sensor)
+        jobs = [(config, seed) for seed in seeds]
+    else:
+        jobs = [(config, seed) for config, seed in nav.training_jobs(profile) if config.env.sensor == sensor]
+    runs = nav.run_jobs(nav.train_run, jobs, desc=f"DDPG {agent} {sensor}")
+    return [(run.seed, run.result.policy()) for run in runs]
+
+
+def evaluate_agent(
+    agent: str,
+    *,
+    sensor: str = "laser",
+    suite_name: str = "E0",
+    episodes: int = 100,
+    seed: int = nav.EVAL_SEED,
+    profile: str | None = None,
+) -> dict:
+    """``agent``'s goal, collision and time-out rates on ``episodes`` fixed episodes of ``suite_name``.
+
+    Every policy of the agent (one per training seed) plays the same episodes, drawn from ``seed``.
+    Returns ``{"agent", "sensor", "suite", "profile", "episodes", "training_seeds", "goal",
+    "collision", "timeout"}``, each rate as ``{"rate", "low", "high"}`` (95% Wilson interval over all
+    the episodes played).
+    """
+    if suite_name not in SUITES:
+        raise ValueError(f"suite must be one of {', '.join(SUITES)}; got {suite_name!r}")
+    if not (isinstance(episodes, int) and episodes >= 1):
+        raise ValueError(f"episodes must be an integer >= 1; got {episodes!r}")
+    if not (isinstance(seed, int) and seed >= 0):
+        raise ValueError(f"seed must be an integer >= 0; got {seed!r}")
+    played = policies(agent, sensor, profile)
+    env = suite(suite_name, sensor=sensor)
+    evaluations = [nav.evaluate_policy(policy, env, episodes=episodes, seed=seed) for _, policy in played]
+    n = episodes * len(evaluations)
+    result: dict = {
+        "agent": agent,
+        "sensor": sensor,
+        "suite": suite_name,
+        "profile": current_profile(profile),
+        "episodes": n,
+        "training_seeds": [s for s, _ in played if s is not None],
+    }
+    for outcome in nav.OUTCOMES:
+        rate = sum(float((e.outcome == outcome).sum()) for e in evaluations) / n
+        low, high = wilson_interval(rate, n)
+        result[outcome] = {"rate": rate, "low": low, "high": high}
+    return result
