@@ -354,6 +354,14 @@ class DDPGConfig:
     updates_per_step: int = setting(
         1, "THESIS Algorithm 1", "gradient updates after each environment step once warm", integer=True, low=1
     )
+    update_every: int = setting(
+        1,
+        "THESIS Algorithm 1 / REC (issue 19)",
+        "environment steps between two rounds of updates (1: after every step, Algorithm 1; 2 halves the "
+        "updates per step)",
+        integer=True,
+        low=1,
+    )
     total_steps: int = setting(
         300_000,
         "REC §5.6 (A5)",
@@ -921,11 +929,11 @@ def train(
     Each step: ``a_t = clip(mu(s_t) + epsilon N_t)`` to ``env.action_space`` (eq. 5.2, spec A7; a
     uniform draw from the box until ``warmup`` transitions are stored when ``warmup_actions="uniform"``),
     execute it, store ``(s_t, a_t, r_t, s_{t+1}, terminated)`` in the FIFO buffer (the clipped
-    action), and, once ``warmup`` transitions are stored, make ``updates_per_step``
-    :meth:`DDPGAgent.update` calls on minibatches drawn uniformly (with replacement). An episode
-    ends on ``terminated`` or ``truncated``; then the noise process is reset, epsilon decays and
-    ``env.reset()`` is called without a seed (the env implements the thesis's reset semantics
-    itself, from its last outcome).
+    action), and, once ``warmup`` transitions are stored, every ``update_every`` steps make
+    ``updates_per_step`` :meth:`DDPGAgent.update` calls on minibatches drawn uniformly (with
+    replacement). An episode ends on ``terminated`` or ``truncated``; then the noise process is
+    reset, epsilon decays and ``env.reset()`` is called without a seed (the env implements the
+    thesis's reset semantics itself, from its last outcome).
 
     Parameters
     ----------
@@ -1058,7 +1066,8 @@ def train(
             ep_path = float(info["path_length"])
         ep_contacts += int(bool(info.get("unsensed_contact", False)))
 
-        if len(buffer) >= max(config.warmup, 1):  # Algorithm 1: sample, targets, critic, actor, targets
+        warm = len(buffer) >= max(config.warmup, 1)
+        if warm and (step + 1) % config.update_every == 0:  # Algorithm 1: sample, targets, critic, actor
             for _ in range(config.updates_per_step):
                 batch = buffer.sample(config.batch_size)
                 loss, q = agent.update(
