@@ -25,7 +25,7 @@ TOP = {"thesis_lib.__main__", "thesis_lib.cli", "thesis_lib.book", "thesis_lib.s
 EXPERIMENTS = {
     "background": {"experiments"},
     "pvf": {"experiments", "ablation", "scaling"},
-    "navigation": {"world", "experiments", "ablation", "discrete", "deployment"},
+    "navigation": {"world", "experiments", "ablation", "discrete", "deployment", "ladder", "agents"},
     "highway": {"experiments", "cross_check", "scale", "clones"},
 }
 #: Imports inside a function, each with its reason; any other one fails the test.

@@ -12,6 +12,7 @@ from thesis_lib.highway import experiments as highway
 from thesis_lib.highway import scale as highway_scale
 from thesis_lib.navigation import ablation as ab
 from thesis_lib.navigation import experiments as nav
+from thesis_lib.navigation import ladder
 
 
 @dataclasses.dataclass(frozen=True)
@@ -121,7 +122,7 @@ def test_every_stored_run_matches_the_configuration_the_library_runs_now():
     assert (
         set(references.STORED)
         == set(book.stored_runs())
-        == {highway_scale.REFERENCE, highway_scale.SEEDS_REFERENCE, ab.STORED_ABLATIONS}
+        == {highway_scale.REFERENCE, highway_scale.SEEDS_REFERENCE, ab.STORED_ABLATIONS, ladder.STORED_LADDER}
     )
     for name in references.STORED:
         run = references.load(name)  # raises StaleReference otherwise
@@ -149,8 +150,8 @@ def test_stored_evaluations_come_back_as_the_arrays_they_were():
         np.array([0.5, 0.1]),
         np.array([0.2, 0.3]),
     )
-    stored = json.loads(json.dumps(registry.to_jsonable(dataclasses.asdict(live))))
-    back = nav.Evaluation(**{k: ab._restored(v) for k, v in stored.items()})
+    stored = json.loads(json.dumps(registry.to_jsonable(nav.evaluation_data(live))))
+    back = nav.evaluation_from_data(stored)
     for field in dataclasses.fields(nav.Evaluation):
         a, b = getattr(live, field.name), getattr(back, field.name)
         assert a.dtype.kind == b.dtype.kind, field.name

@@ -126,14 +126,6 @@ def _carried(env: NavConfig) -> dict:
 
 
 @dataclass(frozen=True)
-class EvalCurve:
-    """The deterministic evaluations made while training, one row per seed."""
-
-    steps: np.ndarray
-    success: np.ndarray  # (seeds, evaluations)
-
-
-@dataclass(frozen=True)
 class AblationResults:
     """``evals[(name, suite)]``: one evaluation per seed; ``curves[name]``: the evaluations while training.
 
@@ -142,7 +134,7 @@ class AblationResults:
     """
 
     evals: dict[tuple[str, str], list[nav.Evaluation]]
-    curves: dict[str, EvalCurve]
+    curves: dict[str, nav.EvalCurve]
     claims: dict[str, str]
     stored: tuple[str, ...] = ()
     provenance: str = ""
@@ -170,11 +162,6 @@ def stored_config() -> dict:
     }
 
 
-def _eval_curve(runs: list[nav.TrainRun]) -> EvalCurve:
-    evaluations = [run.result.evaluations for run in runs]
-    return EvalCurve(np.asarray(evaluations[0]["step"]), np.array([e["success_rate"] for e in evaluations]))
-
-
 def _trained(profile: str | None, names: tuple[str, ...]) -> tuple[dict, dict]:
     """Train and evaluate the ablations ``names`` (cached): their curves and their evaluations."""
     jobs = ablation_jobs(profile, names)
@@ -187,18 +174,7 @@ def _trained(profile: str | None, names: tuple[str, ...]) -> tuple[dict, dict]:
         [(name, job.suite) for name, (job, _) in eval_jobs],
         run_jobs(nav.evaluate_run, [job for _, job in eval_jobs], desc="ablation evaluations"),
     )
-    return {name: _eval_curve(r) for name, r in runs.items()}, evals
-
-
-#: env steps of the stored run's cheap check
-CHECK_STEPS = 2_000
-
-
-def _first_episodes(run: nav.TrainRun) -> dict:
-    """Outcomes and returns of the training episodes that ended within the first ``CHECK_STEPS`` steps."""
-    episodes = run.result.episodes
-    first = episodes["global_step"] <= CHECK_STEPS
-    return {"outcomes": episodes["outcome"][first].tolist(), "returns": episodes["return"][first].tolist()}
+    return {name: nav.eval_curve(r) for name, r in runs.items()}, evals
 
 
 def stored_check() -> dict:
@@ -209,8 +185,7 @@ def stored_check() -> dict:
     random streams, so the short run plays the long one's first episodes.
     """
     _, config, seed = ablation_jobs(STORED_PROFILE, stored_names())[0]
-    short = dataclasses.replace(config, agent=dataclasses.replace(config.agent, total_steps=CHECK_STEPS))
-    return {"check": _first_episodes(nav.train_run(short, seed))}
+    return {"check": nav.first_episodes_again(config, seed)}
 
 
 @register_stored(
@@ -226,10 +201,10 @@ def stored_ablation_runs() -> dict:
     curves, evals = _trained(STORED_PROFILE, stored_names())
     _, config, seed = ablation_jobs(STORED_PROFILE, stored_names())[0]
     return {
-        "check": _first_episodes(nav.trained(config, seed)),
+        "check": nav.first_episodes(nav.trained(config, seed)),
         "curves": {name: {"steps": c.steps, "success": c.success} for name, c in curves.items()},
         "evals": [
-            {"name": name, "suite": suite, "seeds": [dataclasses.asdict(e) for e in per_seed]}
+            {"name": name, "suite": suite, "seeds": [nav.evaluation_data(e) for e in per_seed]}
             for (name, suite), per_seed in evals.items()
         ],
     }
@@ -237,20 +212,13 @@ def stored_ablation_runs() -> dict:
 
 def _from_stored(run: StoredRun) -> tuple[dict, dict]:
     curves = {
-        name: EvalCurve(run.array("curves", name, "steps"), run.array("curves", name, "success"))
+        name: nav.EvalCurve(run.array("curves", name, "steps"), run.array("curves", name, "success"))
         for name in run.data["curves"]
     }
-    fields = [f.name for f in dataclasses.fields(nav.Evaluation)]
     evals = {
-        (e["name"], e["suite"]): [nav.Evaluation(**{f: _restored(s[f]) for f in fields}) for s in e["seeds"]]
-        for e in run.data["evals"]
+        (e["name"], e["suite"]): [nav.evaluation_from_data(s) for s in e["seeds"]] for e in run.data["evals"]
     }
     return curves, evals
-
-
-def _restored(values: list) -> np.ndarray:
-    """A stored per-episode list as the array it was (JSON keeps NaN as ``None``)."""
-    return np.array(values, dtype=float) if any(v is None for v in values) else np.array(values)
 
 
 def ablations(profile: str | None = None) -> AblationResults:

@@ -421,6 +421,58 @@ def training_curves(runs: list[TrainRun], *, n_bins: int = 30) -> TrainingCurves
     )
 
 
+# --- what a stored run keeps of a training run -------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class EvalCurve:
+    """The deterministic evaluations made while training, one row per seed."""
+
+    steps: np.ndarray
+    success: np.ndarray  # (seeds, evaluations)
+
+
+def eval_curve(runs: list[TrainRun]) -> EvalCurve:
+    """The evaluations made while training ``runs`` (the seeds of one setting)."""
+    evaluations = [run.result.evaluations for run in runs]
+    return EvalCurve(np.asarray(evaluations[0]["step"]), np.array([e["success_rate"] for e in evaluations]))
+
+
+def evaluation_data(evaluation: Evaluation) -> dict:
+    """``evaluation`` as plain lists, for a stored run's JSON (:func:`evaluation_from_data` reverses it)."""
+    return {f.name: getattr(evaluation, f.name).tolist() for f in dataclasses.fields(Evaluation)}
+
+
+def evaluation_from_data(data: dict) -> Evaluation:
+    """The :class:`Evaluation` stored as ``data`` (JSON keeps NaN as ``None``; they come back as NaN)."""
+
+    def restored(values: list) -> np.ndarray:
+        return np.array(values, dtype=float) if any(v is None for v in values) else np.array(values)
+
+    return Evaluation(**{f.name: restored(data[f.name]) for f in dataclasses.fields(Evaluation)})
+
+
+#: env steps of a stored run's cheap check (:func:`first_episodes_again`)
+CHECK_STEPS = 2_000
+
+
+def first_episodes(run: TrainRun) -> dict:
+    """Outcomes and returns of the training episodes that ended within the first ``CHECK_STEPS`` steps."""
+    episodes = run.result.episodes
+    first = episodes["global_step"] <= CHECK_STEPS
+    return {"outcomes": episodes["outcome"][first].tolist(), "returns": episodes["return"][first].tolist()}
+
+
+def first_episodes_again(config: RunConfig, seed: int) -> dict:
+    """:func:`first_episodes` of run ``(config, seed)``, from a run of only ``CHECK_STEPS`` steps.
+
+    A run's first steps do not depend on its length (evaluations draw on none of the training's random
+    streams), so the short run plays the long one's first episodes, bit for bit.
+    """
+    short = dataclasses.replace(config, agent=dataclasses.replace(config.agent, total_steps=CHECK_STEPS))
+    return first_episodes(train_run(short, seed))
+
+
 def grouped(keys, results) -> dict:
     """``{key: [results with that key, in order]}``: the per-seed results of a sweep, by setting."""
     table: dict = {}

@@ -1,0 +1,148 @@
+"""The ladder from thesis 001's recipe to an agent that navigates (issue 19).
+
+The thesis-literal agent (its networks, exploration, reward and learner settings, as the book
+reconstructs them) reaches the goal in few E0 episodes, while the reactive controller of
+:mod:`thesis_lib.navigation.controller` reaches most of them from the same observation. Each rung of
+:data:`~thesis_lib.navigation.experiments.LADDER` adds one change to the rungs below it and is trained,
+laser only, over the working agent's seeds and budget (``working_seeds``, ``working_steps``), then
+scored on the suite E0's fixed episodes, with the controller on the same episodes.
+
+The book profile trains the first rung (the thesis's own runs) and the last (the working agent) while
+it builds; the rungs in between come from the stored run ``navigation-ladder-book``
+(:mod:`thesis_lib.core.references`), made by the same code. The smoke and thesis profiles train
+every rung.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from thesis_lib.core.profiles import budget, current_profile
+from thesis_lib.core.references import load, register_stored
+from thesis_lib.core.runner import run_jobs, warm_cache
+from thesis_lib.core.seeding import spawn_seeds
+from thesis_lib.navigation import experiments as nav
+from thesis_lib.navigation.controller import ReactiveController
+from thesis_lib.navigation.env import suite
+
+NOTEBOOK = "notebooks/navigation/ladder.md"
+STORED_DIR = Path(__file__).resolve().parent / "stored"
+STORED_LADDER = "navigation-ladder-book"
+STORED_PROFILE = "book"
+#: the rungs the stored run holds: every rung between the thesis's and the working agent's
+STORED_RUNGS: tuple[str, ...] = nav.RUNGS[1:-1]
+
+
+def ladder_jobs(
+    profile: str | None = None, rungs: tuple[str, ...] = nav.RUNGS
+) -> list[tuple[str, nav.RunConfig, int]]:
+    """``(rung, run config, seed)``: the thesis's own laser runs for the first rung, the working
+    agent's seeds for the others."""
+    jobs = []
+    for rung in rungs:
+        if rung == nav.RUNGS[0]:
+            jobs += [(rung, c, s) for c, s in nav.training_jobs(profile) if c.env.sensor == "laser"]
+        else:
+            config = nav.rung_config(profile, rung)
+            jobs += [
+                (rung, config, s)
+                for s in spawn_seeds(nav.BASE_SEED, budget("navigation", profile)["working_seeds"])
+            ]
+    return jobs
+
+
+def _e0(profile: str | None) -> tuple[nav.NavConfig, int]:
+    return suite("E0", sensor="laser"), budget("navigation", profile)["suite_episodes"]
+
+
+def _trained(profile: str | None, rungs: tuple[str, ...]) -> tuple[dict, dict]:
+    """Train (cached) and score the rungs ``rungs`` on E0: their curves and their evaluations."""
+    jobs = ladder_jobs(profile, rungs)
+    runs = nav.grouped(
+        [rung for rung, _, _ in jobs],
+        run_jobs(nav.train_run, [(c, s) for _, c, s in jobs], desc="DDPG ladder"),
+    )
+    env, episodes = _e0(profile)
+    evals = nav.grouped(
+        [rung for rung, _, _ in jobs],
+        run_jobs(
+            nav.evaluate_run,
+            [(nav.EvalJob(c, s, "E0", env, episodes), nav.EVAL_SEED) for _, c, s in jobs],
+            desc="ladder evaluations",
+        ),
+    )
+    return {rung: nav.eval_curve(r) for rung, r in runs.items()}, evals
+
+
+def stored_config() -> dict:
+    """What the stored run runs: each stored rung's training runs and the E0 episodes that score them."""
+    env, episodes = _e0(STORED_PROFILE)
+    return {
+        "runs": ladder_jobs(STORED_PROFILE, STORED_RUNGS),
+        "evaluation": {"env": env, "episodes": episodes, "seed": nav.EVAL_SEED},
+    }
+
+
+def stored_check() -> dict:
+    """Trains the first stored rung's first seed for its first 2,000 steps and repeats its training
+    episodes' outcomes and returns in that span, bit for bit (about 20 s)."""
+    _, config, seed = ladder_jobs(STORED_PROFILE, STORED_RUNGS)[0]
+    return {"check": nav.first_episodes_again(config, seed)}
+
+
+@register_stored(
+    STORED_LADDER, notebook=NOTEBOOK, config=stored_config, directory=STORED_DIR, check=stored_check
+)
+def stored_ladder_runs() -> dict:
+    """The rungs the book profile does not train while building, trained and scored at that profile
+    (five rungs of three seeds of 100,000 steps: about an hour and a half on two cores)."""
+    jobs = ladder_jobs(STORED_PROFILE, STORED_RUNGS)
+    warm_cache([(nav.train_run, c, s) for _, c, s in jobs], desc="stored ladder")
+    curves, evals = _trained(STORED_PROFILE, STORED_RUNGS)
+    _, config, seed = jobs[0]
+    return {
+        "check": nav.first_episodes(nav.trained(config, seed)),
+        "curves": {rung: {"steps": c.steps, "success": c.success} for rung, c in curves.items()},
+        "evals": {rung: [nav.evaluation_data(e) for e in per_seed] for rung, per_seed in evals.items()},
+    }
+
+
+@dataclass(frozen=True)
+class Ladder:
+    """Every rung's E0 evaluations (one per seed) and training curves, with the controller's E0
+    evaluation on the same episodes; ``stored`` names the rungs read from the stored run."""
+
+    rungs: tuple[str, ...]
+    evals: dict[str, list[nav.Evaluation]]
+    curves: dict[str, nav.EvalCurve]
+    controller: nav.Evaluation
+    stored: tuple[str, ...]
+    provenance: str
+
+    def pooled(self, rung: str, outcome: str = "goal") -> tuple[float, int]:
+        """The rate of ``outcome`` over all the episodes of all the seeds of ``rung``, and their number."""
+        outcomes = np.concatenate([e.outcome for e in self.evals[rung]])
+        return float(np.mean(outcomes == outcome)), int(outcomes.size)
+
+
+def ladder(profile: str | None = None) -> Ladder:
+    """Train and score every rung the profile trains (cached); under the ``book`` profile, read the
+    intermediate rungs from the stored run."""
+    stored = STORED_RUNGS if current_profile(profile) == STORED_PROFILE else ()
+    live = tuple(r for r in nav.RUNGS if r not in stored)
+    curves, evals = _trained(profile, live)
+    provenance = ""
+    if stored:
+        run = load(STORED_LADDER)
+        for rung in stored:
+            curves[rung] = nav.EvalCurve(
+                run.array("curves", rung, "steps"), run.array("curves", rung, "success")
+            )
+            evals[rung] = [nav.evaluation_from_data(d) for d in run.data["evals"][rung]]
+        provenance = run.describe()
+    env, episodes = _e0(profile)
+    controller = nav.evaluate_policy(ReactiveController(env), env, episodes=episodes, seed=nav.EVAL_SEED)
+    return Ladder(nav.RUNGS, evals, curves, controller, stored, provenance)
