@@ -221,7 +221,31 @@ def seeds_config() -> dict:
     }
 
 
-@register_stored(SEEDS_REFERENCE, notebook=highway.NOTEBOOK_FQI, config=seeds_config, directory=STORED_DIR)
+def book_seeds_check() -> dict:
+    """Collects batch R of every extra seed again and repeats its mean reward exactly (the simulator,
+    the random policy and the seeding have not moved; about ten seconds).
+
+    FQI itself is not repeated: that is the quarter of an hour the stored run saves.
+    """
+    config = highway.protocol(SEEDS_PROFILE)
+    means = [
+        float(
+            highway.collect_batch(
+                dt.fixed_policy("random", seed=s), config.env, config.batch_transitions, s
+            ).rewards.mean()
+        )
+        for s in extra_seeds()
+    ]
+    return {"rewards_r_mean": means}
+
+
+@register_stored(
+    SEEDS_REFERENCE,
+    notebook=highway.NOTEBOOK_FQI,
+    config=seeds_config,
+    directory=STORED_DIR,
+    check=book_seeds_check,
+)
 def book_seeds_run() -> dict:
     """The FQI experiment of the book profile (batch R, the recovered policy, batch E) under the extra
     seeds (about 8 minutes of one core each; the seeds run side by side)."""
@@ -232,6 +256,7 @@ def book_seeds_run() -> dict:
     return {
         "batch_r": [CurveSummary.of(run.random).data() for run in runs],
         "batch_e": [CurveSummary.of(run.egreedy).data() for run in runs],
+        "rewards_r_mean": [float(run.rewards_random.mean()) for run in runs],
     }
 
 
