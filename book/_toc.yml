@@ -31,6 +31,7 @@ parts:
       - file: notebooks/navigation/environment
       - file: notebooks/navigation/agent
       - file: notebooks/navigation/training
+      - file: notebooks/navigation/ladder
       - file: notebooks/navigation/evaluation
       - file: notebooks/navigation/ablations
       - file: notebooks/navigation/deployment

@@ -185,7 +185,7 @@ def stored_check() -> dict:
     random streams, so the short run plays the long one's first episodes.
     """
     _, config, seed = ablation_jobs(STORED_PROFILE, stored_names())[0]
-    return {"check": nav.first_episodes_again(config, seed)}
+    return {"check": nav.first_episodes_again(config, (seed,))}
 
 
 @register_stored(

@@ -40,6 +40,11 @@ FIGURES: tuple[Declared, ...] = (
         "notebooks/navigation/training.md",
     ),
     Declared(
+        "navigation/ladder",
+        "From the thesis's recipe to an agent that navigates: E0 outcomes rung by rung",
+        "notebooks/navigation/ladder.md",
+    ),
+    Declared(
         "navigation/suites",
         "The trained agents on suites E0-E4: goal, collision and time-out rates",
         "notebooks/navigation/evaluation.md",

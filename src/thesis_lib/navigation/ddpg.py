@@ -832,7 +832,8 @@ def evaluate(policy: Policy, env: gym.Env | Sequence[gym.Env], seeds: list[int])
 # --- training ---------------------------------------------------------------------------------------
 
 
-def _actor_from_state(net: NetConfig, state: dict[str, np.ndarray]) -> Actor:
+def actor_from_state(net: NetConfig, state: dict[str, np.ndarray]) -> Actor:
+    """An eval-mode :class:`Actor` of ``net`` with the weights ``state`` (a numpy ``state_dict``)."""
     actor = Actor(net)
     actor.load_state_dict({name: torch.from_numpy(np.array(value)) for name, value in state.items()})
     return actor.eval().requires_grad_(False)
@@ -906,7 +907,7 @@ class DDPGResult:
 
     def actor(self) -> Actor:
         """A fresh eval-mode torch :class:`Actor` with the trained weights."""
-        return _actor_from_state(self.net, self.actor_state)
+        return actor_from_state(self.net, self.actor_state)
 
     def policy(self) -> Policy:
         """The trained deterministic policy, ``(B, n_laser + 2)`` numpy -> ``(B, 2)`` numpy."""
@@ -914,6 +915,125 @@ class DDPGResult:
 
 
 _EVAL_KEYS = ("success_rate", "collision_rate", "timeout_rate", "mean_return", "mean_steps")
+_LOG_KEYS = (
+    "episode",
+    "global_step",
+    "steps",
+    "return",
+    "outcome",
+    "epsilon",
+    "start_distance",
+    "path_length",
+    "min_clearance",
+    "unsensed_contacts",
+    "critic_loss",
+    "mean_q",
+    "mean_abs_noise",
+    "wall_time_s",
+)
+
+
+class EvaluationLog:
+    """The deterministic evaluations of one run while it trains (:attr:`DDPGResult.evaluations`)."""
+
+    def __init__(self, config: DDPGConfig, envs: list[gym.Env]) -> None:
+        self.envs, self.seeds = envs, eval_seeds(config)
+        self.rows: dict[str, list] = {key: [] for key in ("step", *_EVAL_KEYS)}
+
+    def run(self, step: int, policy: Policy) -> None:
+        """Score ``policy`` on the fixed episodes at env step ``step`` (nothing without envs)."""
+        if not self.envs:
+            return
+        self.rows["step"].append(step)
+        for key, value in evaluate(policy, self.envs, self.seeds).items():
+            self.rows[key].append(value)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {
+            key: np.array(values, dtype=np.int64 if key == "step" else np.float64)
+            for key, values in self.rows.items()
+        }
+
+
+class EpisodeLog:
+    """The per-episode log of one run while it trains (:attr:`DDPGResult.episodes`).
+
+    :meth:`begin` at each reset, :meth:`step` after each env step, :meth:`update` after each gradient
+    update, :meth:`end` when an episode ends; losses are summed as tensors and read once per episode.
+    """
+
+    def __init__(self, start: float) -> None:
+        self.start = start
+        self.log: dict[str, list] = {key: [] for key in _LOG_KEYS}
+        self.episode = 0
+        self._zero = torch.zeros(())
+
+    def begin(self, info: dict) -> None:
+        self.steps, self.ret, self.noise, self.updates, self.contacts = 0, 0.0, 0.0, 0, 0
+        self.loss, self.q = self._zero.clone(), self._zero.clone()
+        self.min_range, self.path = math.inf, math.nan
+        self.start_d = float(info.get("d", math.nan))
+        self.epsilon: float | None = None
+
+    def step(self, epsilon: float, action: np.ndarray, mu: np.ndarray, reward: float, info: dict) -> None:
+        if self.epsilon is None:
+            self.epsilon = epsilon
+        self.noise += float(np.abs(action - mu).mean())
+        self.ret += float(reward)
+        self.steps += 1
+        if "min_range" in info:
+            self.min_range = min(self.min_range, float(info["min_range"]))
+        if "path_length" in info:
+            self.path = float(info["path_length"])
+        self.contacts += int(bool(info.get("unsensed_contact", False)))
+
+    def update(self, loss: torch.Tensor, q: torch.Tensor) -> None:
+        self.loss += loss
+        self.q += q
+        self.updates += 1
+
+    def end(self, global_step: int, info: dict, terminated: bool) -> None:
+        row = dict(
+            episode=self.episode,
+            global_step=global_step,
+            steps=self.steps,
+            outcome=_outcome(info, terminated),
+            epsilon=self.epsilon,
+            start_distance=self.start_d,
+            path_length=self.path,
+            min_clearance=self.min_range if math.isfinite(self.min_range) else math.nan,
+            unsensed_contacts=self.contacts,
+            critic_loss=self.loss.item() / self.updates if self.updates else math.nan,
+            mean_q=self.q.item() / self.updates if self.updates else math.nan,
+            mean_abs_noise=self.noise / self.steps,
+            wall_time_s=time.perf_counter() - self.start,
+        )
+        row["return"] = self.ret
+        for key in _LOG_KEYS:
+            self.log[key].append(row[key])
+        self.episode += 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        dtypes = dict(
+            episode=np.int64, global_step=np.int64, steps=np.int64, unsensed_contacts=np.int64, outcome=str
+        )
+        return {key: np.array(values, dtype=dtypes.get(key, np.float64)) for key, values in self.log.items()}
+
+
+def check_spaces(config: DDPGConfig, env: gym.Env, eval_envs: list[gym.Env]) -> None:
+    """Refuse envs whose action is not a ``(2,)`` box or whose observation does not fit ``config.net``."""
+    obs_dim = config.net.obs_dim
+    for name, space in (("env", env), *(("eval_env", e) for e in eval_envs)):
+        if not (isinstance(space.action_space, gym.spaces.Box) and space.action_space.shape == (ACTION_DIM,)):
+            raise ValueError(f"{name}.action_space must be a Box of shape (2,), got {space.action_space}")
+        if not (
+            isinstance(space.observation_space, gym.spaces.Box)
+            and space.observation_space.shape == (obs_dim,)
+        ):
+            raise ValueError(
+                f"{name}.observation_space must be a Box of shape ({obs_dim},) "
+                f"(net.n_laser={config.net.n_laser} + 2), got {space.observation_space}"
+            )
 
 
 def train(
@@ -960,17 +1080,7 @@ def train(
         raise ValueError(f"seed must be an int, got {seed!r}")
     obs_dim = config.net.obs_dim
     eval_envs = env_list(eval_env)
-    for name, space in (("env", env), *(("eval_env", e) for e in eval_envs)):
-        if not (isinstance(space.action_space, gym.spaces.Box) and space.action_space.shape == (ACTION_DIM,)):
-            raise ValueError(f"{name}.action_space must be a Box of shape (2,), got {space.action_space}")
-        if not (
-            isinstance(space.observation_space, gym.spaces.Box)
-            and space.observation_space.shape == (obs_dim,)
-        ):
-            raise ValueError(
-                f"{name}.observation_space must be a Box of shape ({obs_dim},) "
-                f"(net.n_laser={config.net.n_laser} + 2), got {space.observation_space}"
-            )
+    check_spaces(config, env, eval_envs)
     start = time.perf_counter()
 
     # Independent streams: exploration noise, replay sampling, the env's first reset; torch for weights.
@@ -988,83 +1098,29 @@ def train(
     low = env.action_space.low.astype(np.float32)
     high = env.action_space.high.astype(np.float32)
     uniform_warmup = config.warmup_actions == "uniform"
-
-    evaluations: dict[str, list] = {key: [] for key in ("step", *_EVAL_KEYS)}
-    seeds = eval_seeds(config)
+    evaluations = EvaluationLog(config, eval_envs)
     eval_policy = actor_policy(agent.actor)
-
-    def run_evaluation(step: int) -> None:
-        if not eval_envs:
-            return
-        evaluations["step"].append(step)
-        for key, value in evaluate(eval_policy, eval_envs, seeds).items():
-            evaluations[key].append(value)
-
-    log: dict[str, list] = {
-        key: []
-        for key in (
-            "episode",
-            "global_step",
-            "steps",
-            "return",
-            "outcome",
-            "epsilon",
-            "start_distance",
-            "path_length",
-            "min_clearance",
-            "unsensed_contacts",
-            "critic_loss",
-            "mean_q",
-            "mean_abs_noise",
-            "wall_time_s",
-        )
-    }
-    zero = torch.zeros(())
+    log = EpisodeLog(start)
     n_updates = 0
-    episode = 0
 
-    def new_episode(info: dict) -> None:
-        nonlocal ep_steps, ep_return, ep_noise, ep_updates, ep_loss, ep_q, ep_contacts, ep_min_range, ep_path
-        nonlocal ep_start_d, ep_epsilon
-        ep_steps, ep_return, ep_noise, ep_updates, ep_contacts = 0, 0.0, 0.0, 0, 0
-        ep_loss, ep_q = zero.clone(), zero.clone()
-        ep_min_range, ep_path = math.inf, math.nan
-        ep_start_d = float(info.get("d", math.nan))
-        ep_epsilon = None
-
-    ep_steps = ep_updates = ep_contacts = 0
-    ep_return = ep_noise = 0.0
-    ep_loss = ep_q = zero
-    ep_min_range = ep_path = ep_start_d = math.nan
-    ep_epsilon: float | None = None
-
-    run_evaluation(0)
+    evaluations.run(0, eval_policy)
     obs, info = env.reset(seed=int(env_seq.generate_state(1, dtype=np.uint32)[0]))  # observe s_1
     obs = np.asarray(obs, dtype=np.float32)
-    new_episode(info)
+    log.begin(info)
     for step in progress(range(config.total_steps), desc=progress_desc or "DDPG", total=config.total_steps):
         # a_t = mu(s_t) + epsilon N_t (eq. 5.2), clipped to the box; the clipped action is stored (A7)
-        epsilon = epsilon_at(config.noise, episode=episode, step=step)
-        if ep_epsilon is None:
-            ep_epsilon = epsilon
+        epsilon = epsilon_at(config.noise, episode=log.episode, step=step)
         mu = agent.act(obs)
         if uniform_warmup and len(buffer) < config.warmup:
             action = exploration.rng.uniform(low, high).astype(np.float32)
         else:
             action = np.clip(exploration(mu, epsilon), low, high).astype(np.float32)
-        ep_noise += float(np.abs(action - mu).mean())
 
         next_obs, reward, terminated, truncated, info = env.step(action)
         next_obs = np.asarray(next_obs, dtype=np.float32)
         # terminal = goal/collision only; the learner sees the scaled reward
         buffer.add(obs, action, float(reward) * config.reward_scale, next_obs, bool(terminated))
-        ep_return += float(reward)
-        ep_steps += 1
-        if "min_range" in info:
-            ep_min_range = min(ep_min_range, float(info["min_range"]))
-        if "path_length" in info:
-            ep_path = float(info["path_length"])
-        ep_contacts += int(bool(info.get("unsensed_contact", False)))
+        log.step(epsilon, action, mu, reward, info)
 
         warm = len(buffer) >= max(config.warmup, 1)
         if warm and (step + 1) % config.update_every == 0:  # Algorithm 1: sample, targets, critic, actor
@@ -1077,50 +1133,27 @@ def train(
                     torch.from_numpy(batch.next_obs),
                     torch.from_numpy(batch.terminal),
                 )
-                ep_loss += loss
-                ep_q += q
-                ep_updates += 1
+                log.update(loss, q)
                 n_updates += 1
 
         if terminated or truncated:
-            log["episode"].append(episode)
-            log["global_step"].append(step + 1)
-            log["steps"].append(ep_steps)
-            log["return"].append(ep_return)
-            log["outcome"].append(_outcome(info, bool(terminated)))
-            log["epsilon"].append(ep_epsilon)
-            log["start_distance"].append(ep_start_d)
-            log["path_length"].append(ep_path)
-            log["min_clearance"].append(ep_min_range if math.isfinite(ep_min_range) else math.nan)
-            log["unsensed_contacts"].append(ep_contacts)
-            log["critic_loss"].append(ep_loss.item() / ep_updates if ep_updates else math.nan)
-            log["mean_q"].append(ep_q.item() / ep_updates if ep_updates else math.nan)
-            log["mean_abs_noise"].append(ep_noise / ep_steps)
-            log["wall_time_s"].append(time.perf_counter() - start)
-            episode += 1
+            log.end(step + 1, info, bool(terminated))
             exploration.reset()  # "Initialize random process N" (Algorithm 1)
             obs, info = env.reset()  # no seed: the env applies its own reset semantics
             obs = np.asarray(obs, dtype=np.float32)
-            new_episode(info)
+            log.begin(info)
         else:
             obs = next_obs
 
         if (step + 1) % config.eval_every == 0 and step + 1 < config.total_steps:
-            run_evaluation(step + 1)
-    run_evaluation(config.total_steps)
+            evaluations.run(step + 1, eval_policy)
+    evaluations.run(config.total_steps, eval_policy)
 
-    dtypes = dict(
-        episode=np.int64, global_step=np.int64, steps=np.int64, unsensed_contacts=np.int64, outcome=str
-    )
-    episodes = {key: np.array(values, dtype=dtypes.get(key, np.float64)) for key, values in log.items()}
     return DDPGResult(
         config=config,
         seed=int(seed),
-        episodes=episodes,
-        evaluations={
-            key: np.array(values, dtype=np.int64 if key == "step" else np.float64)
-            for key, values in evaluations.items()
-        },
+        episodes=log.arrays(),
+        evaluations=evaluations.arrays(),
         actor_state={
             name: value.detach().cpu().numpy().copy() for name, value in agent.actor.state_dict().items()
         },

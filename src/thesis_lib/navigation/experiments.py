@@ -28,6 +28,7 @@ from thesis_lib.core.config import parameters_docstring, setting, validate
 from thesis_lib.core.profiles import budget
 from thesis_lib.core.runner import run_jobs
 from thesis_lib.core.seeding import spawn_seeds
+from thesis_lib.navigation.batched import train_seeds
 from thesis_lib.navigation.ddpg import DDPGConfig, DDPGResult, NetConfig, NoiseConfig, train
 from thesis_lib.navigation.env import MaplessNavEnv, NavConfig, suite
 from thesis_lib.navigation.sb3 import ALGOS as SB3_ALGOS
@@ -191,6 +192,36 @@ def train_run(config: RunConfig, seed: int) -> TrainRun:
     return TrainRun(config, seed, result, time.perf_counter() - start)
 
 
+def batchable(config: RunConfig) -> bool:
+    """Whether the seeds of ``config`` can train as one batched model (:mod:`.batched`)."""
+    return config.agent.net.topology == "mlp" and config.agent.net.norm == "none"
+
+
+def train_runs(config: RunConfig, seeds: tuple[int, ...]) -> list[TrainRun]:
+    """The runs ``(config, seed)`` for every seed of ``seeds``, trained in lockstep as one batched model
+    (the same runs as :func:`train_run`, to floating-point rounding; ``config`` must be :func:`batchable`)."""
+    start = time.perf_counter()
+    results = train_seeds(
+        [MaplessNavEnv(config.env) for _ in seeds],
+        config.agent,
+        seeds=list(seeds),
+        eval_envs=[lockstep_envs(config.env, config.agent.eval_episodes) for _ in seeds],
+        progress_desc=f"DDPG {config.label} (seeds {', '.join(map(str, seeds))})",
+    )
+    wall = time.perf_counter() - start
+    return [TrainRun(config, int(seed), result, wall) for seed, result in zip(seeds, results)]
+
+
+def trained_seeds(config: RunConfig, seeds: list[int], desc: str | None = None) -> list[TrainRun]:
+    """The runs of ``config`` for ``seeds``, from the cache when computed before: one batched job when
+    the networks allow it, else one job per seed."""
+    if batchable(config):
+        return run_jobs(train_runs, [(config, tuple(seeds))], n_jobs=1, desc=desc or f"DDPG {config.label}")[
+            0
+        ]
+    return run_jobs(train_run, [(config, seed) for seed in seeds], desc=desc or f"DDPG {config.label}")
+
+
 def trained(config: RunConfig, seed: int) -> TrainRun:
     """The run ``(config, seed)``, from the cache when it was computed before."""
     return run_jobs(train_run, [(config, seed)], n_jobs=1, desc=f"DDPG {config.label}")[0]
@@ -308,18 +339,23 @@ def evaluate_policy(policy, env_config: NavConfig, *, episodes: int, seed: int) 
 @dataclass(frozen=True)
 class EvalJob:
     """Evaluate the actor of run ``(run, run_seed)`` on ``env`` (suite ``suite``) for ``episodes``
-    episodes."""
+    episodes; ``batch``: the seeds it was trained with in one batched job (:func:`train_runs`)."""
 
     run: RunConfig
     run_seed: int
     suite: str
     env: NavConfig
     episodes: int
+    batch: tuple[int, ...] = ()  # the seeds the run was trained with as one batched model (empty: alone)
 
 
 def evaluate_run(job: EvalJob, seed: int) -> Evaluation:
     """The trained actor of ``job.run`` on ``job.env``, deterministic and in eval mode (spec 3.4)."""
-    policy = trained(job.run, job.run_seed).result.policy()
+    if job.batch:
+        run = next(r for r in trained_seeds(job.run, list(job.batch)) if r.seed == job.run_seed)
+    else:
+        run = trained(job.run, job.run_seed)
+    policy = run.result.policy()
     return evaluate_policy(policy, job.env, episodes=job.episodes, seed=seed)
 
 
@@ -463,14 +499,17 @@ def first_episodes(run: TrainRun) -> dict:
     return {"outcomes": episodes["outcome"][first].tolist(), "returns": episodes["return"][first].tolist()}
 
 
-def first_episodes_again(config: RunConfig, seed: int) -> dict:
-    """:func:`first_episodes` of run ``(config, seed)``, from a run of only ``CHECK_STEPS`` steps.
+def first_episodes_again(config: RunConfig, seeds: tuple[int, ...]) -> dict:
+    """:func:`first_episodes` of the first seed's run of ``config``, from runs of only ``CHECK_STEPS``
+    steps trained as the long ones were: all ``seeds`` as one batched model where
+    :func:`batchable`, else the first seed alone.
 
     A run's first steps do not depend on its length (evaluations draw on none of the training's random
     streams), so the short run plays the long one's first episodes, bit for bit.
     """
     short = dataclasses.replace(config, agent=dataclasses.replace(config.agent, total_steps=CHECK_STEPS))
-    return first_episodes(train_run(short, seed))
+    run = train_runs(short, tuple(seeds))[0] if batchable(config) else train_run(short, seeds[0])
+    return first_episodes(run)
 
 
 def grouped(keys, results) -> dict:

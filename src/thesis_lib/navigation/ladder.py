@@ -58,23 +58,50 @@ def _e0(profile: str | None) -> tuple[nav.NavConfig, int]:
     return suite("E0", sensor="laser"), budget("navigation", profile)["suite_episodes"]
 
 
+def _runs(profile: str | None, rungs: tuple[str, ...]) -> dict[str, list[nav.TrainRun]]:
+    """The training runs of ``rungs`` (cached): the seeds of a rung in one batched job where its
+    networks allow it (:func:`~thesis_lib.navigation.experiments.trained_seeds`)."""
+    runs: dict[str, list[nav.TrainRun]] = {}
+    for rung in rungs:
+        jobs = ladder_jobs(profile, (rung,))
+        runs[rung] = nav.trained_seeds(jobs[0][1], [s for _, _, s in jobs], desc=f"ladder: {rung}")
+    return runs
+
+
+def training_calls(profile: str | None, rungs: tuple[str, ...]) -> list[tuple]:
+    """The :func:`~thesis_lib.core.runner.warm_cache` calls that train ``rungs``."""
+    calls = []
+    for rung in rungs:
+        jobs = ladder_jobs(profile, (rung,))
+        config, seeds = jobs[0][1], tuple(s for _, _, s in jobs)
+        if nav.batchable(config):
+            calls.append((nav.train_runs, config, seeds))
+        else:
+            calls += [(nav.train_run, config, s) for s in seeds]
+    return calls
+
+
 def _trained(profile: str | None, rungs: tuple[str, ...]) -> tuple[dict, dict]:
     """Train (cached) and score the rungs ``rungs`` on E0: their curves and their evaluations."""
-    jobs = ladder_jobs(profile, rungs)
-    runs = nav.grouped(
-        [rung for rung, _, _ in jobs],
-        run_jobs(nav.train_run, [(c, s) for _, c, s in jobs], desc="DDPG ladder"),
-    )
-    env, episodes = _e0(profile)
+    runs = _runs(profile, rungs)
+    jobs = evaluation_jobs(profile, rungs)
     evals = nav.grouped(
-        [rung for rung, _, _ in jobs],
-        run_jobs(
-            nav.evaluate_run,
-            [(nav.EvalJob(c, s, "E0", env, episodes), nav.EVAL_SEED) for _, c, s in jobs],
-            desc="ladder evaluations",
-        ),
+        [rung for rung, _ in jobs], run_jobs(nav.evaluate_run, [j for _, j in jobs], desc="ladder E0")
     )
     return {rung: nav.eval_curve(r) for rung, r in runs.items()}, evals
+
+
+def evaluation_jobs(profile: str | None, rungs: tuple[str, ...]) -> list[tuple[str, tuple[nav.EvalJob, int]]]:
+    """``(rung, (E0 evaluation job, episode seed))`` for every run of ``rungs``."""
+    env, episodes = _e0(profile)
+    jobs = []
+    for rung in rungs:
+        runs = ladder_jobs(profile, (rung,))
+        seeds = tuple(s for _, _, s in runs)
+        for _, config, seed in runs:
+            batch = seeds if nav.batchable(config) else ()
+            jobs.append((rung, (nav.EvalJob(config, seed, "E0", env, episodes, batch), nav.EVAL_SEED)))
+    return jobs
 
 
 def stored_config() -> dict:
@@ -87,10 +114,10 @@ def stored_config() -> dict:
 
 
 def stored_check() -> dict:
-    """Trains the first stored rung's first seed for its first 2,000 steps and repeats its training
-    episodes' outcomes and returns in that span, bit for bit (about 20 s)."""
-    _, config, seed = ladder_jobs(STORED_PROFILE, STORED_RUNGS)[0]
-    return {"check": nav.first_episodes_again(config, seed)}
+    """Trains the first stored rung for its first 2,000 steps and repeats its first seed's training
+    episodes in that span (outcomes and returns), bit for bit (about 20 s)."""
+    jobs = ladder_jobs(STORED_PROFILE, STORED_RUNGS[:1])
+    return {"check": nav.first_episodes_again(jobs[0][1], tuple(s for _, _, s in jobs))}
 
 
 @register_stored(
@@ -99,12 +126,11 @@ def stored_check() -> dict:
 def stored_ladder_runs() -> dict:
     """The rungs the book profile does not train while building, trained and scored at that profile
     (five rungs of three seeds of 100,000 steps: about an hour and a half on two cores)."""
-    jobs = ladder_jobs(STORED_PROFILE, STORED_RUNGS)
-    warm_cache([(nav.train_run, c, s) for _, c, s in jobs], desc="stored ladder")
+    warm_cache(training_calls(STORED_PROFILE, STORED_RUNGS), desc="stored ladder")
+    runs = _runs(STORED_PROFILE, STORED_RUNGS)
     curves, evals = _trained(STORED_PROFILE, STORED_RUNGS)
-    _, config, seed = jobs[0]
     return {
-        "check": nav.first_episodes(nav.trained(config, seed)),
+        "check": nav.first_episodes(runs[STORED_RUNGS[0]][0]),
         "curves": {rung: {"steps": c.steps, "success": c.success} for rung, c in curves.items()},
         "evals": {rung: [nav.evaluation_data(e) for e in per_seed] for rung, per_seed in evals.items()},
     }
@@ -128,11 +154,26 @@ class Ladder:
         return float(np.mean(outcomes == outcome)), int(outcomes.size)
 
 
+def live_rungs(profile: str | None = None) -> tuple[str, ...]:
+    """The rungs the profile trains while it builds (under ``book``, all but :data:`STORED_RUNGS`)."""
+    stored = STORED_RUNGS if current_profile(profile) == STORED_PROFILE else ()
+    return tuple(r for r in nav.RUNGS if r not in stored)
+
+
+def precompute_calls(profile: str | None = None) -> tuple[list[tuple], list[tuple]]:
+    """The training calls of the rungs the profile trains (the thesis's own runs left to the main
+    runs) and the E0 evaluations of every live rung, for :func:`thesis_lib.core.runner.warm_cache`."""
+    rungs = live_rungs(profile)
+    training = training_calls(profile, tuple(r for r in rungs if r != nav.RUNGS[0]))
+    evaluation = [(nav.evaluate_run, job, seed) for _, (job, seed) in evaluation_jobs(profile, rungs)]
+    return training, evaluation
+
+
 def ladder(profile: str | None = None) -> Ladder:
     """Train and score every rung the profile trains (cached); under the ``book`` profile, read the
     intermediate rungs from the stored run."""
-    stored = STORED_RUNGS if current_profile(profile) == STORED_PROFILE else ()
-    live = tuple(r for r in nav.RUNGS if r not in stored)
+    live = live_rungs(profile)
+    stored = tuple(r for r in nav.RUNGS if r not in live)
     curves, evals = _trained(profile, live)
     provenance = ""
     if stored:

@@ -14,6 +14,7 @@ from thesis_lib.navigation import ablation as ab
 from thesis_lib.navigation import ablation as navigation_ablation
 from thesis_lib.navigation import deployment as navigation_deploy
 from thesis_lib.navigation import discrete as navigation_discrete
+from thesis_lib.navigation import ladder as navigation_ladder
 from thesis_lib.navigation.ddpg import Actor, Critic, NetConfig, parameter_counts
 from thesis_lib.navigation.experiments import (
     BASE_SEED,
@@ -35,11 +36,14 @@ from thesis_lib.navigation.experiments import (
 def precompute(profile: str | None = None) -> int:
     """Train every agent of the Part side by side (one process per core) and cache the runs.
 
-    Longest first: the wider ablation, the main runs, the other ablations, stable-baselines3, the
+    Longest first: the working agent and the other rungs of the ladder the profile trains, the wider
+    ablation, the main runs, the other ablations, stable-baselines3, the
     discrete-action DQN of C14; then the evaluations. Returns how many runs were computed.
     """
     ablation_calls = navigation_ablation.precompute_calls(profile)
+    ladder_training, ladder_evaluations = navigation_ladder.precompute_calls(profile)
     calls = [
+        *ladder_training,
         *ablation_calls[:1],
         *((train_run, c, s) for c, s in training_jobs(profile)),
         *ablation_calls[1:],
@@ -51,6 +55,7 @@ def precompute(profile: str | None = None) -> int:
     eval_calls += [
         (evaluate_run, job, seed) for _, (job, seed) in navigation_ablation.evaluation_jobs(profile)
     ]
+    eval_calls += ladder_evaluations
     return done + warm_cache(eval_calls, desc="Part II evaluations")
 
 

@@ -13,13 +13,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from thesis_lib.core.registry import register_figure
-from thesis_lib.core.stats import rate_interval
+from thesis_lib.core.stats import rate_interval, wilson_interval
 from thesis_lib.core.style import band, use_style
 from thesis_lib.navigation import (
     ablation,
     deployment,
     discrete,
     experiments,
+    ladder,
     plots_deploy,
     plots_world,
     world,
@@ -290,6 +291,45 @@ def plot_headline(groups: dict[str, list[Any]]) -> plt.Figure:
     return fig
 
 
+def plot_ladder(data: Any) -> plt.Figure:
+    """Issue 19's ladder: E0 outcomes of every rung, pooled over its seeds with 95% Wilson intervals,
+    the reactive controller on the same episodes as a level line; and each rung's evaluations while
+    training."""
+    use_style()
+    fig, (bars, curves) = plt.subplots(1, 2, figsize=(13, 4.6), gridspec_kw={"width_ratios": [1.5, 1]})
+    x, width = np.arange(len(data.rungs)), 0.27
+    for i, (outcome, colour) in enumerate(OUTCOME_COLOURS.items()):
+        stats = []
+        for rung in data.rungs:
+            rate, n = data.pooled(rung, outcome)
+            stats.append((rate, *wilson_interval(rate, n)))
+        stats = np.array(stats)
+        bars.bar(
+            x + (i - 1) * width,
+            stats[:, 0],
+            width,
+            color=colour,
+            label=outcome,
+            yerr=np.abs(stats[:, 1:].T - stats[:, 0]),
+            capsize=2,
+            error_kw={"elinewidth": 0.8},
+        )
+    controller = data.controller.success
+    bars.axhline(controller, color="k", lw=1, ls="--", label=f"reactive controller: goal {controller:.0%}")
+    names = [f"{r}\n(stored)" if r in data.stored else r for r in data.rungs]
+    bars.set_xticks(x, names, rotation=25, ha="right", fontsize=8)
+    bars.set(ylim=(0, 1.05), ylabel="fraction of E0 episodes", title="each rung adds one change")
+    bars.legend(fontsize=8, loc="upper left")
+    for rung in data.rungs:
+        c = data.curves[rung]
+        curves.plot(c.steps / 1000, c.success.mean(axis=0), marker="o", markersize=3, label=rung)
+    curves.axhline(controller, color="k", lw=1, ls="--")
+    curves.set(xlabel="env steps (thousands)", ylabel="evaluation goal rate", ylim=(-0.02, 1.02))
+    curves.set_title("while training (mean over seeds)")
+    curves.legend(fontsize=7)
+    return fig
+
+
 # --- the Part's figures, registered: id -> (compute, plot) ---------------------------------------------
 
 register_figure("navigation/fig-5.1", compute=world.fig_5_1, plot=plots_world.plot_sensors)
@@ -315,3 +355,4 @@ register_figure(
 register_figure("navigation/node-graph", compute=deployment.node_graph, plot=plots_deploy.plot_node_graph)
 register_figure("navigation/watchdog", compute=deployment.watchdog_timeline, plot=plots_deploy.plot_watchdog)
 register_figure("navigation/headline", compute=discrete.headline, plot=plot_headline)
+register_figure("navigation/ladder", compute=ladder.ladder, plot=plot_ladder)
