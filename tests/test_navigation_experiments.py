@@ -85,6 +85,11 @@ def test_verdict_rules():
     assert ledger.learned_verdict((0.6, 0.0, 0.5)) is Verdict.CONFIRMED
     assert ledger.learned_verdict((0.2, 0.0, 0.3)) is Verdict.PARTLY
     assert ledger.learned_verdict((0.0, 0.0, 0.05)) is Verdict.REFUTED
+    # the working agent (C2b): rate, Wilson low and high, seeds, episodes, collisions, controller
+    assert ledger.working_verdict((0.85, 0.81, 0.88, 3, 600, 0.05, 0.89)) is Verdict.CONFIRMED
+    assert ledger.working_verdict((0.80, 0.69, 0.88, 3, 60, 0.05, 0.89)) is Verdict.PARTLY  # too few episodes
+    assert ledger.working_verdict((0.55, 0.50, 0.60, 3, 600, 0.05, 0.89)) is Verdict.PARTLY
+    assert ledger.working_verdict((0.10, 0.08, 0.13, 3, 600, 0.05, 0.89)) is Verdict.REFUTED
     good = {
         "parity_max": 2e-6,
         "parity_target": 1e-5,
@@ -127,7 +132,7 @@ def test_early_exploration_of_table_5_1_keeps_the_robot_moving():
 
 def test_the_ledger_has_every_claim_with_a_computed_verdict():
     records = ledger.claims("smoke")
-    assert [r.id for r in records] == [f"C{i}" for i in range(1, 16)]
+    assert [r.id for r in records] == ["C1", "C2", "C2b", *(f"C{i}" for i in range(3, 16))]
     assert all(isinstance(r.verdict, Verdict) for r in records)
     c1 = records[0]
     assert c1.verdict is Verdict.CONFIRMED and "1,386,798 / 1,492,369" in c1.measured

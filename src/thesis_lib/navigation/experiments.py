@@ -29,6 +29,7 @@ from thesis_lib.core.profiles import budget
 from thesis_lib.core.runner import run_jobs
 from thesis_lib.core.seeding import spawn_seeds
 from thesis_lib.navigation.batched import train_seeds
+from thesis_lib.navigation.controller import ReactiveController
 from thesis_lib.navigation.ddpg import DDPGConfig, DDPGResult, NetConfig, NoiseConfig, train
 from thesis_lib.navigation.env import MaplessNavEnv, NavConfig, suite
 from thesis_lib.navigation.sb3 import ALGOS as SB3_ALGOS
@@ -534,9 +535,24 @@ def training(profile: str | None = None) -> dict[str, TrainingCurves]:
 # --- evaluation suites (R8), trajectories (R7), robustness (R9), larger arenas (R10) ---------------
 
 
+def controller_run(env: NavConfig, episodes: int) -> Evaluation:
+    """The reactive controller (:mod:`~thesis_lib.navigation.controller`) on ``episodes`` fixed episodes
+    of ``env`` (the evaluation seed): what a hand-written controller does where the agents are scored."""
+    return evaluate_policy(ReactiveController(env), env, episodes=episodes, seed=EVAL_SEED)
+
+
 def suites(profile: str | None = None) -> dict[tuple[str, str], list[Evaluation]]:
-    """Figure R8 of the spec (thesis sec. 5.3.1 is missing): every main run on every suite."""
-    return evaluations(profile)
+    """Figure R8 of the spec (thesis sec. 5.3.1 is missing): every main run on every suite, and the
+    reactive controller on the same episodes (keys ``("<sensor> controller", suite)``)."""
+    table = evaluations(profile)
+    episodes = budget("navigation", profile)["suite_episodes"]
+    jobs = [
+        (f"{sensor} controller", name, suite(name, sensor=sensor))
+        for sensor in SENSORS
+        for name in EVAL_SUITES
+    ]
+    runs = run_jobs(controller_run, [(env, episodes) for _, _, env in jobs], desc="reactive controller")
+    return table | {(label, name): [run] for (label, name, _), run in zip(jobs, runs)}
 
 
 #: REC thresholds that name how a time-out happened, on the episode's mean commands: below

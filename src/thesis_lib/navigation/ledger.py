@@ -9,7 +9,7 @@ import numpy as np
 from thesis_lib.core.claims import ClaimRecord, Verdict, judge
 from thesis_lib.core.profiles import current_profile
 from thesis_lib.core.runner import warm_cache
-from thesis_lib.core.stats import rate_interval
+from thesis_lib.core.stats import rate_interval, wilson_interval
 from thesis_lib.navigation import ablation as ab
 from thesis_lib.navigation import ablation as navigation_ablation
 from thesis_lib.navigation import deployment as navigation_deploy
@@ -84,6 +84,28 @@ def learned_verdict(m: tuple[float, float, float]) -> Verdict:
     if success >= LEARNED:
         return Verdict.CONFIRMED
     return Verdict.PARTLY if last - first >= 0.1 else Verdict.REFUTED
+
+
+#: issue 19's target for the working agent: pooled E0 goal rate, and the lower end of its 95% interval
+WORKING_GOAL, WORKING_LOW = 0.8, 0.7
+
+
+def working_e0(ladder) -> tuple:
+    """(goal rate, Wilson low, high, seeds, episodes, collision rate, controller goal rate) of the
+    ladder's last rung on E0, pooled over its seeds."""
+    rung = ladder.rungs[-1]
+    goal, n = ladder.pooled(rung, "goal")
+    low, high = wilson_interval(goal, n)
+    collision, _ = ladder.pooled(rung, "collision")
+    return goal, low, high, len(ladder.evals[rung]), n, collision, ladder.controller.success
+
+
+def working_verdict(m: tuple) -> Verdict:
+    """Confirmed at issue 19's target (rate and lower bound); partly where the pooled rate reaches
+    the ledger's "learned" criterion; else refuted within the budget."""
+    if m[0] >= WORKING_GOAL and m[1] >= WORKING_LOW:
+        return Verdict.CONFIRMED
+    return Verdict.PARTLY if m[0] >= LEARNED else Verdict.REFUTED
 
 
 def c12_verdict(m: dict) -> Verdict:
@@ -194,6 +216,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         s: _mean([_success(table[(sensor, s)]) for sensor in SENSORS]) for s in ("E0", "E1", "E2", "E3")
     }
     c12 = navigation_deploy.c12(profile)
+    steps_ladder = navigation_ladder.ladder(profile)
 
     def contact_e1(name: str) -> float:
         return _mean([e.contact.mean() for e in abl.evals[(name, "E1")]])
@@ -248,8 +271,24 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             measured=learned("laser"),
             predicate=learned_verdict,
             fmt=lambda m: (
-                f"laser E0 success {m[0]:.0%} (mean of {n_seeds} seeds); evaluation goal rate "
-                f"{m[1]:.0%} at the start of training, {m[2]:.0%} at the end"
+                f"thesis-literal laser agent: E0 success {m[0]:.0%} (mean of {n_seeds} seeds); evaluation "
+                f"goal rate {m[1]:.0%} at the start of training, {m[2]:.0%} at the end"
+            ),
+        ),
+        judge(
+            id="C2b",
+            statement="DDPG's actor-critic, with the ladder's changes to the thesis's recipe (plain "
+            "networks, a progress reward, persistent exploration, TD3's learner settings and fixes), learns "
+            "map-less navigation from the same 18-D state (criterion REC, issue 19: E0 goal rate >= "
+            f"{WORKING_GOAL:.0%} pooled over the seeds, 95% lower bound >= {WORKING_LOW:.0%})",
+            source="thesis 001 ch. 1; not the thesis's recipe (this book's ladder)",
+            thesis_value=MISSING,
+            measured=working_e0(steps_ladder),
+            predicate=working_verdict,
+            fmt=lambda m: (
+                f"working agent (laser, {m[3]} seeds, pooled over {m[4]} episodes): E0 goal {m[0]:.0%} "
+                f"(95% {m[1]:.0%} to {m[2]:.0%}), collision {m[5]:.0%}; the reactive controller on the "
+                f"same episodes {m[6]:.0%}"
             ),
         ),
         judge(

@@ -118,15 +118,21 @@ def _outcome_bars(ax: plt.Axes, groups: list[str], evals: dict[str, list[Any]]) 
 
 
 def plot_suites(table: dict[tuple[str, str], list[Any]]) -> plt.Figure:
-    """R8: outcome rates of the trained agents per suite, laser and depth."""
+    """R8: outcome rates per suite, one panel per agent group (the trained agents of each sensor, and
+    the reactive controller of each sensor)."""
     use_style()
-    sensors = sorted({sensor for sensor, _ in table}, key=lambda s: ("laser", "depth").index(s))
+    groups = list(dict.fromkeys(label for label, _ in table))
     suites = list(dict.fromkeys(name for _, name in table))
-    fig, axes = plt.subplots(1, len(sensors), figsize=(6 * len(sensors), 4), sharey=True, squeeze=False)
-    for ax, sensor in zip(axes[0], sensors):
-        _outcome_bars(ax, suites, {name: table[(sensor, name)] for name in suites})
-        ax.set_title(f"{sensor} agents ({len(table[(sensor, suites[0])])} seeds)")
-        ax.legend()
+    cols = 2 if len(groups) > 1 else 1
+    rows = -(-len(groups) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(6 * cols, 3.6 * rows), sharey=True, squeeze=False)
+    for ax, label in zip(axes.flat, groups):
+        _outcome_bars(ax, suites, {name: table[(label, name)] for name in suites})
+        n = len(table[(label, suites[0])])
+        ax.set_title(label if label.endswith("controller") else f"{label} agents ({n} seeds)")
+        ax.legend(fontsize=8)
+    for ax in list(axes.flat)[len(groups) :]:
+        ax.set_visible(False)
     return fig
 
 
