@@ -235,7 +235,8 @@ def load(name: str, *, directory: Path | None = None) -> StoredRun:
         changed = sorted(f for f in set(code) | set(known) if code.get(f) != known.get(f))
         mend = f"re-make it with `python -m thesis_lib store {name}`"
         if stored.check is not None:
-            mend = f"`python -m thesis_lib store {name} --revalidate` ({stored.check_doc}), or {mend}"
+            what = stored.check_doc.rstrip(".")
+            mend = f"`python -m thesis_lib store {name} --revalidate` ({what}), or {mend}"
         raise StaleReference(
             f"stored run {name!r} was computed with other code: {', '.join(changed) or 'no code record'} "
             f"changed since; {mend}"
