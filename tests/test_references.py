@@ -186,3 +186,26 @@ def test_the_stored_seeds_run_the_whole_experiment_at_the_book_protocol():
         ] * highway_scale.EXTRA_SEEDS
     spread = highway_scale.seed_spread("smoke")  # another protocol: the stored seeds are not drawn
     assert spread.seeds == [highway.BASE_SEED] and spread.stored == [False] and not spread.provenance
+
+
+def test_editing_a_module_a_record_depends_on_makes_it_stale(toy, monkeypatch, tmp_path, request):
+    # a copy of the package, so that a module can really be edited
+    import shutil
+
+    from thesis_lib.core import sources
+
+    copy = tmp_path / "thesis_lib"
+    shutil.copytree(sources.PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__", "stored"))
+    monkeypatch.setattr(sources, "PACKAGE", copy)
+    sources.modules.cache_clear()
+    request.addfinalizer(sources.modules.cache_clear)  # after monkeypatch restores PACKAGE
+    _, directory = toy
+    references.store("toy", directory=directory)
+    references.load("toy", directory=directory)
+    unrelated = copy / "highway" / "trees.py"  # not imported by core/stats.py
+    unrelated.write_text(unrelated.read_text() + "\n# an edit\n")
+    references.load("toy", directory=directory)
+    stats = copy / "core" / "stats.py"
+    stats.write_text(stats.read_text() + "\n# an edit\n")
+    with pytest.raises(references.StaleReference, match=r"core/stats\.py changed since"):
+        references.load("toy", directory=directory)
