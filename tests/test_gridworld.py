@@ -163,14 +163,18 @@ def test_learning_mdp_has_a_terminal_goal_and_pays_on_entering():
     assert np.allclose(d.mdp.mu[d.non_goal_states], 1 / 329) and d.mdp.mu[g] == 0
 
 
-# --- calibration against the reported optima (spec sec. 8.1) ----------------------------------------
+# --- regression values: the spec's calibration of the reconstructed layout and metric (sec. 8.1) ----
+# These are not the thesis's numbers: they are what the spec's authors computed for the layout and the
+# 1/T metric they recommend, which this library reproduces to 0.002. The thesis's own values (0.075,
+# 0.092, 0.105, 0.089, 0.098-0.111) are checked with their stated tolerance, the spec's ±0.005, in
+# tests/test_pvf_experiments.py and by claim C1.
 
 
 @pytest.mark.parametrize(
     "goal, expected",
     [((11, 30), 0.071), ((6, 30), 0.091), ((8, 27), 0.106), ((11, 20), 0.087), ((11, 21), 0.086)],
 )
-def test_optimal_performance_matches_the_calibration(goal, expected):
+def test_optimal_performance_keeps_the_specs_calibration_values(goal, expected):
     assert optimum(goal=goal)[2] == pytest.approx(expected, abs=0.002)
 
 
@@ -181,7 +185,7 @@ def test_mirror_goal_has_the_same_optimum():
     assert np.allclose(v30, v1[:, ::-1], atol=1e-9)
 
 
-def test_the_3x3_block_around_8_27():
+def test_the_3x3_block_around_8_27_keeps_the_specs_calibration_range():
     source, targets = GOAL_TRANSFER_SETTINGS[5]
     assert source in targets and len(targets) == 9
     values = [optimum(goal=goal)[2] for goal in targets]

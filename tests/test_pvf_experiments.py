@@ -11,6 +11,7 @@ import pytest
 
 from thesis_lib import book
 from thesis_lib.pvf import experiments as pvf
+from thesis_lib.pvf import ledger
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -42,10 +43,18 @@ def test_transfer_uses_fresh_target_samples_and_target_optimum():
     assert not exp.same_task and pvf.EXPERIMENTS["distance"].same_task
 
 
-def test_optimal_values_match_the_thesis_within_its_rounding():
+def test_optimal_values_match_the_thesis_within_the_specs_tolerance_not_its_printed_precision():
     table = pvf.optima_table()
-    assert max(abs(o - t) for o, t in zip(table.ours, table.thesis)) <= 0.005
+    gaps = [abs(o - t) for o, t in zip(table.ours, table.thesis)]
+    assert max(gaps) <= ledger.C1_TOLERANCE  # the spec's tolerance, a choice (the metric is reconstructed)
+    assert max(gaps) > ledger.PRINTED_PRECISION  # the thesis's three decimals are not reproduced exactly
     assert table.ours[0] == pytest.approx(table.ours[1], abs=1e-12)  # the mirror goals of setting 1
+
+
+def test_c1_verdict_on_both_sides_of_its_tolerance():
+    assert ledger.c1_verdict((0.0049, 0.001, 0, 5)) is True
+    assert ledger.c1_verdict((0.0051, 0.001, 0, 5)) is False
+    assert ledger.c1_verdict((0.001, 0.0051, 5, 5)) is False
 
 
 def test_experiment_scaling_and_errors():

@@ -41,6 +41,17 @@ def precompute(profile: str | None = None) -> int:
     return warm_cache(calls, desc="Part I experiments")
 
 
+#: C1's tolerance: the spec's (sec. 7, "Tolerance: ±0.005"), a choice for a metric the thesis uses but
+#: does not define (spec sec. 3.5); the thesis prints three decimals, whose rounding is ±0.0005.
+C1_TOLERANCE, PRINTED_PRECISION = 0.005, 0.0005
+
+
+def c1_verdict(m: tuple[float, float, int, int]) -> bool:
+    """C1 from (largest gap to the five goals, gap of the block's ends, goals within the printed
+    precision, goals): both gaps within the spec's tolerance."""
+    return max(m[0], m[1]) <= C1_TOLERANCE
+
+
 def _verdict(parts: tuple[bool, ...]):
     """Confirmed when every part of a claim holds, refuted when none does, partly otherwise."""
     return Verdict.CONFIRMED if all(parts) else (Verdict.PARTLY if any(parts) else Verdict.REFUTED)
@@ -72,9 +83,13 @@ def claims(profile: str | None = None) -> list:
     )
     add(
         "C1",
-        (max(gaps), block_gap),
-        lambda m: max(m) <= 0.005,
-        lambda m: f"largest gap {m[0]:.4f} (five goals), block ends off by {m[1]:.4f}",
+        (max(gaps), block_gap, sum(g <= PRINTED_PRECISION for g in gaps), len(gaps)),
+        c1_verdict,
+        lambda m: (
+            f"largest gap {m[0]:.4f} (five goals), block ends off by {m[1]:.4f}; tolerance ±{C1_TOLERANCE} "
+            f"(the spec's, for a metric the thesis does not define); at the thesis's printed precision "
+            f"(±{PRINTED_PRECISION}) {m[2]} of {m[3]} goals match"
+        ),
     )
 
     base, wall, interior = (three_rooms(_rooms(g)) for g in ((11, 30), (11, 20), (8, 27)))
