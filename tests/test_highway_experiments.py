@@ -164,3 +164,47 @@ def test_clone_runs_keep_the_game_score_and_the_ego_speed() -> None:
     direct = dt.evaluate(dt.gap_seeking_policy(with_clones), with_clones, runs=TINY.eval_runs)
     np.testing.assert_array_equal(runs.score["gap-seeking"][1], direct.runs_mph)
     np.testing.assert_array_equal(runs.ego["gap-seeking"][1], direct.ego_runs_mph)
+
+
+# --- every verdict predicate on made-up measurements, on both sides of its thresholds ----------------
+
+
+def test_highway_predicates_on_both_sides_of_their_thresholds():
+    from types import SimpleNamespace
+
+    from thesis_lib.core.claims import Verdict
+    from thesis_lib.highway import ledger as hl
+
+    assert hl.c1_verdict((60.0, 55.0, 50.0)) and not hl.c1_verdict((59.9, 55.0, 50.0))
+    assert not hl.c1_verdict((60.0, 50.0, 61.0))  # must beat random too
+    assert hl.c2_verdict([(100, 60.0, 100, 59.0), (200, 61.0, 200, 60.0)]) is Verdict.CONFIRMED
+    assert hl.c2_verdict([(100, 58.0, 100, 59.0), (200, 58.0, 200, 60.0)]) is Verdict.REFUTED
+    assert hl.c3_verdict((53.0, 50.0, 49.0)) and not hl.c3_verdict((53.1, 50.0, 49.0))
+    assert hl.c4_verdict((62.0, 60.0, 61.0, 59.0)) is Verdict.CONFIRMED
+    assert hl.c4_verdict((62.0, 60.0, 58.0, 59.0)) is Verdict.PARTLY
+    assert hl.c4_verdict((59.0, 60.0, 58.0, 59.0)) is Verdict.REFUTED
+    assert hl.c5_verdict((61.0, 60.0, 0.009)) and not hl.c5_verdict((61.0, 60.0, 0.011))
+    assert not hl.c5_verdict((59.0, 60.0, 1e-9))
+    assert hl.c6_verdict((True, 9.0, 10.0, True)) and not hl.c6_verdict((True, 9.0, 10.0, False))
+    fixed = next(f for f, ok in hl.CONVERGENT.items() if ok)
+    free = next(f for f, ok in hl.CONVERGENT.items() if not ok)
+    assert hl.c7_verdict(({fixed: True, free: False}, 60.0, 59.0)) is Verdict.CONFIRMED
+    assert hl.c7_verdict(({fixed: True, free: False}, 58.0, 59.0)) is Verdict.PARTLY
+    assert hl.c7_verdict(({fixed: False, free: True}, 60.0, 59.0)) is Verdict.REFUTED
+    assert hl.c8_verdict((0.95, 1e3, 1e-4, 0.95)) and not hl.c8_verdict((0.951, 1e3, 1e-4, 0.95))
+    assert not hl.c8_verdict((0.9, 99.0, 1e-4, 0.95)) and not hl.c8_verdict((0.9, 1e3, 2e-3, 0.95))
+    assert hl.c12_verdict((1e-10, 1e-7)) and not hl.c12_verdict((2e-9, 1e-7))
+    assert not hl.c12_verdict((1e-10, 2e-6))
+    assert hl.c14_verdict((52.9, 45.9, True)) and not hl.c14_verdict((53.1, 44.46, True))
+    assert not hl.c14_verdict((51.57, 44.46, False))
+    assert hl.c15_verdict((66.0, 70.0)) is Verdict.CONFIRMED
+    assert hl.c15_verdict((62.9, 70.0)) is Verdict.PARTLY
+    assert hl.c15_verdict((66.0, 76.6)) is Verdict.REFUTED
+    same = SimpleNamespace(max_gap=0.0, agreement_untied={"kd-tree": 1.0, "extra-trees": 1.0})
+    assert hl.c16_verdict(same) is Verdict.CONFIRMED
+    assert hl.c16_verdict(SimpleNamespace(max_gap=0.0, agreement_untied={"kd-tree": 1.0, "x": 0.9})) is (
+        Verdict.PARTLY
+    )
+    assert hl.c16_verdict(SimpleNamespace(max_gap=1e-8, agreement_untied=same.agreement_untied)) is (
+        Verdict.REFUTED
+    )

@@ -68,6 +68,100 @@ def precompute(profile: str | None = None) -> int:
     return warm_cache(calls, desc="Part III experiments")
 
 
+# --- the predicates, each with its thresholds and where they come from ------------------------------
+
+#: C1 (REC, a choice): "a good policy" beats do-nothing by this many mph
+C1_MARGIN_MPH = 5.0
+#: C3 (REC, a choice): "nearly random" is within this many mph of the random policy
+C3_WITHIN_MPH = 3.0
+#: C5: the conventional significance level of the KS test (a choice)
+C5_ALPHA = 0.01
+#: C8: a ratio above gamma by more than float64 noise (measured: iterates agree to 1e-12) fails; the
+#: counterexample "diverges" past |w| = 100 from w = 1 and the averager "converges" below 1e-3 (choices)
+C8_NOISE, C8_DIVERGED, C8_CONVERGED = 1e-9, 100.0, 1e-3
+#: C12: float64 noise floors of a row sum (1e-9) and of a prediction in mph (1e-6), both measured
+C12_SUM, C12_PREDICTION = 1e-9, 1e-6
+#: C14: DeepTraffic's published medians (EXT) and the spec's tolerance
+C14_NOOP, C14_DECELERATE, C14_WITHIN = 51.57, 44.46, 1.5
+#: C15: the README's "about 66-67 mph" read as 63-70 (a choice) and its ceiling (EXT)
+C15_BAND, C15_CEILING = (63.0, 70.0), 76.5
+#: C16: rewards equal to float64 noise
+C16_GAP = 1e-9
+
+
+def c1_verdict(m: tuple[float, float, float]) -> bool:
+    """(FQI, do-nothing, random) mph: FQI beats do-nothing by ``C1_MARGIN_MPH`` and beats random."""
+    return m[0] - m[1] >= C1_MARGIN_MPH and m[0] > m[2]
+
+
+def c2_verdict(m: list[tuple[int, float, int, float]]) -> Verdict:
+    """[(FQI transitions, FQI mph, DQN steps, DQN mph)]: the fraction of sizes where FQI >= DQN."""
+    return fraction_verdict(float(np.mean([f >= d for _, f, _, d in m])))
+
+
+def c3_verdict(m: tuple[float, float, float]) -> bool:
+    """(DQN's early behaviour, random, untrained greedy) mph: within ``C3_WITHIN_MPH`` of random."""
+    return abs(m[0] - m[1]) <= C3_WITHIN_MPH
+
+
+def c4_verdict(m: tuple[float, float, float, float]) -> Verdict:
+    """(E best, R best, E last, R last) mph: E above R at both; partly at one."""
+    best, last = m[0] > m[1], m[2] > m[3]
+    return Verdict.CONFIRMED if best and last else Verdict.PARTLY if best or last else Verdict.REFUTED
+
+
+def c5_verdict(m: tuple[float, float, float]) -> bool:
+    """(mean reward E, mean reward R, KS p-value): E higher and p below ``C5_ALPHA``."""
+    return m[0] > m[1] and m[2] < C5_ALPHA
+
+
+def c6_verdict(m: tuple[bool, float, float, bool]) -> bool:
+    """(extra-trees iterates within the bound, largest Q, the bound, every family within)."""
+    return bool(m[0] and m[3])
+
+
+def c7_verdict(m: tuple[dict[str, bool], float, float]) -> Verdict:
+    """({tree family: geometric}, extra-trees mph, totally randomized mph): every fixed-kernel family
+    (``CONVERGENT``) converges geometrically and extra-trees do at least as well; partly without the
+    second."""
+    if not all(ok for family, ok in m[0].items() if CONVERGENT[family]):
+        return Verdict.REFUTED
+    return Verdict.CONFIRMED if m[1] >= m[2] else Verdict.PARTLY
+
+
+def c8_verdict(m: tuple[float, float, float, float]) -> bool:
+    """(worst averager gap ratio, least-squares |w|, averager |V|, gamma)."""
+    return m[0] <= m[3] + C8_NOISE and m[1] > C8_DIVERGED and m[2] < C8_CONVERGED
+
+
+def c12_verdict(m: tuple[float, float]) -> bool:
+    """(max |row sum - 1|, max |K y - prediction|) within float64 noise."""
+    return m[0] <= C12_SUM and m[1] <= C12_PREDICTION
+
+
+def c14_verdict(m: tuple[float, float, bool]) -> bool:
+    """(do-nothing median, always-decelerate median, accelerate identical to do-nothing)."""
+    return abs(m[0] - C14_NOOP) <= C14_WITHIN and abs(m[1] - C14_DECELERATE) <= C14_WITHIN and bool(m[2])
+
+
+def c15_verdict(m: tuple[float, float]) -> Verdict:
+    """(DT-DQN mph, fastest policy mph): DQN in ``C15_BAND`` and nothing above the ceiling; partly
+    with the ceiling alone."""
+    if m[1] > C15_CEILING:
+        return Verdict.REFUTED
+    return Verdict.CONFIRMED if C15_BAND[0] <= m[0] <= C15_BAND[1] else Verdict.PARTLY
+
+
+def c16_verdict(m) -> Verdict:
+    """A reward identity: rewards equal (to ``C16_GAP``) and the greedy actions agree where untied, for
+    every family (confirmed) or for the kd-tree alone (partly)."""
+    if m.max_gap > C16_GAP:
+        return Verdict.REFUTED
+    if min(m.agreement_untied.values()) == 1.0:
+        return Verdict.CONFIRMED
+    return Verdict.PARTLY if m.agreement_untied["kd-tree"] == 1.0 else Verdict.REFUTED
+
+
 def claims(profile: str | None = None) -> list[ClaimRecord]:
     """Claims C1-C16 of thesis 002 (spec sec. 7), measured under ``profile``."""
     profile = current_profile(profile)
@@ -108,7 +202,6 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     ks = scipy_stats.ks_2samp(fqi.rewards_egreedy, fqi.rewards_random)
     identity = reward_identity(profile)
     background_records = {r.id.split("/")[-1]: r for r in background_ledger.claims(profile)}
-    convergent = [f for f in TREE_FAMILIES if CONVERGENT[f]]
     geometric = {
         f: bool(np.all(trees[f].sup_diff[1:] <= fqi.config.gamma * trees[f].sup_diff[:-1] + 1e-9))
         for f in TREE_FAMILIES
@@ -121,7 +214,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             source="thesis 002 abstract, ch. 1",
             thesis_value=None,
             measured=(float(r_best.mean()), float(noop.mean()), float(random_.mean())),
-            predicate=lambda m: m[0] - m[1] >= 5.0 and m[0] > m[2],
+            predicate=c1_verdict,
             fmt=lambda m: (
                 f"FQI (batch R, best iterate, held-out runs) {m[0]:.1f} mph; do-nothing {m[1]:.1f}; "
                 f"random (the behaviour policy) {m[2]:.1f}"
@@ -133,7 +226,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "FQI drives at least as fast as DQN",
             source="thesis 002 ch. 1",
             measured=paired,
-            predicate=lambda m: fraction_verdict(float(np.mean([f >= d for _, f, _, d in m]))),
+            predicate=c2_verdict,
             fmt=lambda m: "; ".join(
                 f"FQI {f:.1f} mph from {n:,} transitions vs DQN {d:.1f} after {k:,}" for n, f, k, d in m
             ),
@@ -144,7 +237,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "DQN drives within 3 mph of the random policy",
             source="thesis 002 ch. 1",
             measured=(float(early.mean()), float(random_.mean()), float(dqn.curves[:, 0].mean())),
-            predicate=lambda m: abs(m[0] - m[1]) <= 3.0,
+            predicate=c3_verdict,
             fmt=lambda m: (
                 f"DQN's behaviour over its first fifth of episodes {m[0]:.1f} mph; random policy "
                 f"{m[1]:.1f} mph (untrained greedy network: {m[2]:.1f})"
@@ -161,11 +254,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 float(e_final.mean()),
                 float(r_final.mean()),
             ),
-            predicate=lambda m: (
-                Verdict.CONFIRMED
-                if m[0] > m[1] and m[2] > m[3]
-                else (Verdict.PARTLY if m[0] > m[1] or m[2] > m[3] else Verdict.REFUTED)
-            ),
+            predicate=c4_verdict,
             fmt=lambda m: (
                 f"best iterate (held-out runs): E {m[0]:.1f} vs R {m[1]:.1f} mph; "
                 f"last: E {m[2]:.1f} vs R {m[3]:.1f}" + c4_seeds
@@ -177,7 +266,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "higher mean)",
             source="thesis 002 Fig 5.6",
             measured=(float(fqi.rewards_egreedy.mean()), float(fqi.rewards_random.mean()), float(ks.pvalue)),
-            predicate=lambda m: m[0] > m[1] and m[2] < 0.01,
+            predicate=c5_verdict,
             fmt=lambda m: f"mean reward E {m[0]:.1f} vs R {m[1]:.1f} mph; KS p = {m[2]:.1e}",
         ),
         judge(
@@ -191,7 +280,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 fqi.random.abs_bound,
                 bool(all(t.within_bounds.all() for t in trees.values())),
             ),
-            predicate=lambda m: m[0] and m[3],
+            predicate=c6_verdict,
             fmt=lambda m: (
                 f"all extra-trees iterates within: {m[0]}; largest Q {m[1]:.1f} against B_r/(1-gamma) = "
                 f"{m[2]:.1f}; every tree family within: {m[3]}"
@@ -208,11 +297,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 float(trees["extra-trees"].runs_mph.mean()),
                 float(trees["totally-randomized"].runs_mph.mean()),
             ),
-            predicate=lambda m: (
-                Verdict.CONFIRMED
-                if all(m[0][f] for f in convergent) and m[1] >= m[2]
-                else (Verdict.PARTLY if all(m[0][f] for f in convergent) else Verdict.REFUTED)
-            ),
+            predicate=c7_verdict,
             fmt=lambda m: (
                 "geometric: "
                 + ", ".join(f"{f} {'yes' if ok else 'no'}" for f, ok in m[0].items())
@@ -228,10 +313,11 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 float(np.max(fvi.averager_gaps[1:] / np.maximum(fvi.averager_gaps[:-1], 1e-300))),
                 float(fvi.counterexample_ls[-1]),
                 float(fvi.counterexample_avg[-1]),
+                float(fvi.gamma),
             ),
-            predicate=lambda m: m[0] <= fvi.gamma + 1e-9 and m[1] > 100.0 and m[2] < 1e-3,
+            predicate=c8_verdict,
             fmt=lambda m: (
-                f"averager: worst gap ratio {m[0]:.3f} (gamma {fvi.gamma}); two-state example after "
+                f"averager: worst gap ratio {m[0]:.3f} (gamma {m[3]}); two-state example after "
                 f"{len(fvi.counterexample_ls) - 1} sweeps from w = 1: least squares |w| = {m[1]:.2e}, "
                 f"averager |V| = {m[2]:.2e}"
             ),
@@ -246,21 +332,22 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 max(t.kernel_row_sum_error for t in trees.values()),
                 max(t.kernel_prediction_error for t in trees.values()),
             ),
-            predicate=lambda m: m[0] <= 1e-9 and m[1] <= 1e-6,
+            predicate=c12_verdict,
             fmt=lambda m: (
                 f"max |row sum - 1| = {m[0]:.1e}, max |K y - prediction| = {m[1]:.1e} mph over the "
                 "five families"
             ),
         ),
-        judge(
-            id="C13",
-            statement="Headline: FQI with extra-trees on batch E reaches X mph, DQN Y mph (500-run "
-            "mean); the thesis's X and Y are missing from the source",
-            source="thesis 002 sec. 5.2",
-            thesis_value="n/a (missing from source)",
-            measured=(float(e_best.mean()), float(dqn.final_runs_mph.mean())),
-            predicate=lambda m: Verdict.NOT_TESTABLE,
-            fmt=lambda m: f"ours: FQI (E) {m[0]:.1f} mph, DT-DQN {m[1]:.1f} mph",
+        ClaimRecord(
+            "C13",
+            "Headline: FQI with extra-trees on batch E reaches X mph, DQN Y mph (500-run mean); the "
+            "thesis's X and Y are missing from the source",
+            "thesis 002 sec. 5.2",
+            "n/a (missing from source)",
+            "not testable: the thesis's two numbers are missing from the source, so there is nothing to "
+            f"compare with; ours: FQI (E) {e_best.mean():.1f} mph, DT-DQN "
+            f"{dqn.final_runs_mph.mean():.1f} mph",
+            Verdict.NOT_TESTABLE,
         ),
         judge(
             id="C14",
@@ -273,7 +360,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 float(np.median(base["decelerate"])),
                 bool(np.array_equal(noop, base["accelerate"])),
             ),
-            predicate=lambda m: abs(m[0] - 51.57) <= 1.5 and abs(m[1] - 44.46) <= 1.5 and m[2],
+            predicate=c14_verdict,
             fmt=lambda m: f"medians {m[0]:.2f} / {m[1]:.2f} mph; accelerate identical: {m[2]}",
         ),
         judge(
@@ -285,11 +372,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 float(dqn.final_runs_mph.mean()),
                 float(max(dqn.final_runs_mph.mean(), e_best.mean(), base["gap-seeking"].mean())),
             ),
-            predicate=lambda m: (
-                Verdict.CONFIRMED
-                if 63.0 <= m[0] <= 70.0 and m[1] <= 76.5
-                else (Verdict.PARTLY if m[1] <= 76.5 else Verdict.REFUTED)
-            ),
+            predicate=c15_verdict,
             fmt=lambda m: f"DT-DQN {m[0]:.1f} mph; fastest policy here {m[1]:.1f} mph",
         ),
         judge(
@@ -298,17 +381,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "and on mph coincide (same seeds)",
             source="DeepTraffic (EXT), spec sec. 3.2",
             measured=identity,
-            predicate=lambda m: (
-                Verdict.REFUTED
-                if m.max_gap > 1e-9
-                else (
-                    Verdict.CONFIRMED
-                    if min(m.agreement_untied.values()) == 1.0
-                    else Verdict.PARTLY
-                    if m.agreement_untied["kd-tree"] == 1.0
-                    else Verdict.REFUTED
-                )
-            ),
+            predicate=c16_verdict,
             fmt=lambda m: (
                 f"max reward gap {m.max_gap:.1e}; greedy actions agree on "
                 + ", ".join(
