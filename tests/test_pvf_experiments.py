@@ -104,3 +104,23 @@ def test_structural_claims_on_small_problems():
     checks = pvf.structural_checks("smoke")
     assert checks.p_vs_laplacian < 1e-8 and checks.epsilon_independence < 1e-10 and checks.petrik < 1e-10
     assert 0.0 <= checks.directed_subspace <= 1.0
+
+
+def test_pvf_predicates_c2_to_c4_and_c22_to_c25_on_both_sides():
+    from thesis_lib.core.claims import Verdict
+
+    assert ledger.c2_verdict(((0.3, 0.1), (0.1, 0.2, 0.3))) is Verdict.CONFIRMED
+    assert ledger.c2_verdict(((0.2, 0.1), (0.1, 0.2, 0.3))) is Verdict.PARTLY  # exactly twice: not more
+    assert ledger.c2_verdict(((0.2, 0.1), (0.3, 0.2, 0.3))) is Verdict.REFUTED
+    stuck, converged = outcome(0.4, False), outcome(1.0, True)
+    assert ledger.c3_verdict((stuck, 0.49)) is Verdict.CONFIRMED
+    assert ledger.c3_verdict((stuck, 0.5)) is Verdict.PARTLY
+    assert ledger.c3_verdict((converged, 0.5)) is Verdict.REFUTED
+    assert ledger.c4_verdict(stuck) and not ledger.c4_verdict(converged)
+    for verdict, tolerance in (
+        (ledger.c22_verdict, ledger.C22_TOLERANCE),
+        (ledger.c23_verdict, ledger.C23_TOLERANCE),
+        (ledger.c24_verdict, ledger.C24_SINE),
+        (ledger.c25_verdict, ledger.C25_TOLERANCE),
+    ):
+        assert verdict(0.5 * tolerance) and not verdict(tolerance) and not verdict(2 * tolerance)

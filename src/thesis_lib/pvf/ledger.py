@@ -52,6 +52,53 @@ def c1_verdict(m: tuple[float, float, int, int]) -> bool:
     return max(m[0], m[1]) <= C1_TOLERANCE
 
 
+#: C3: "flat" means the learned values spread less than half as much as V* (a choice)
+C3_FLAT = 0.5
+#: C22, C23, C25: identities of linear algebra, checked to float64 noise (measured far below these);
+#: C24: "nearly the same subspace" is a largest principal angle with sine below 0.1 (a choice)
+C22_TOLERANCE, C23_TOLERANCE, C25_TOLERANCE, C24_SINE = 1e-8, 1e-10, 1e-10, 0.1
+
+
+def c2_verdict(m) -> Verdict:
+    """((mean |dV*| across walls, between open neighbours), (outside-PVF parts of V* at the three
+    goals)): V* jumps across walls by more than twice as much as between neighbours, and the goals by a
+    wall are less smooth than the corner goal; partly with one of the two."""
+    (across, between), (corner, wall, interior) = m
+    return _verdict((across > 2 * between, min(wall, interior) > corner))
+
+
+def c3_verdict(m) -> Verdict:
+    """(outcome of LSPI on the Euclidean graph, spread of V-hat over spread of V*): no convergence to
+    the optimum and a flat value function; partly with one of the two."""
+    fails, flat = not _converges(m[0]), m[1] < C3_FLAT
+    return Verdict.CONFIRMED if fails and flat else Verdict.PARTLY if fails or flat else Verdict.REFUTED
+
+
+def c4_verdict(o) -> bool:
+    """The random-walk graph's LSPI outcome: it does not converge to the optimum."""
+    return not _converges(o)
+
+
+def c22_verdict(x: float) -> bool:
+    """The largest difference between P's and the Laplacian's eigenvectors, below ``C22_TOLERANCE``."""
+    return x < C22_TOLERANCE
+
+
+def c23_verdict(x: float) -> bool:
+    """The largest change of the directed Laplacian with epsilon, below ``C23_TOLERANCE``."""
+    return x < C23_TOLERANCE
+
+
+def c24_verdict(x: float) -> bool:
+    """The sine of the largest principal angle between the two 24-PVF subspaces, below ``C24_SINE``."""
+    return x < C24_SINE
+
+
+def c25_verdict(x: float) -> bool:
+    """Petrik's identity's largest error, below ``C25_TOLERANCE``."""
+    return x < C25_TOLERANCE
+
+
 def _verdict(parts: tuple[bool, ...]):
     """Confirmed when every part of a claim holds, refuted when none does, partly otherwise."""
     return Verdict.CONFIRMED if all(parts) else (Verdict.PARTLY if any(parts) else Verdict.REFUTED)
@@ -98,7 +145,7 @@ def claims(profile: str | None = None) -> list:
     add(
         "C2",
         (jumps, rough),
-        lambda m: _verdict((m[0][0] > 2 * m[0][1], min(m[1][1], m[1][2]) > m[1][0])),
+        c2_verdict,
         lambda m: (
             f"mean |ΔV*| across walls {m[0][0]:.4f} vs {m[0][1]:.4f} between open neighbours; part of V* "
             f"outside 24 topology PVFs: goal (11, 30) {m[1][0]:.3f}, (11, 20) {m[1][1]:.3f}, "
@@ -113,15 +160,11 @@ def claims(profile: str | None = None) -> list:
     add(
         "C3",
         (distance, flat),
-        lambda m: (
-            Verdict.CONFIRMED
-            if not _converges(m[0]) and m[1] < 0.5
-            else (Verdict.PARTLY if not _converges(m[0]) or m[1] < 0.5 else Verdict.REFUTED)
-        ),
+        c3_verdict,
         lambda m: f"{m[0].describe()}; spread of V̂ / spread of V* = {m[1]:.2f}",
     )
     walk = outcome("random-walk", 0, profile)
-    add("C4", walk, lambda o: not _converges(o), lambda o: o.describe())
+    add("C4", walk, c4_verdict, lambda o: o.describe())
 
     get = lambda id, target: outcome(id, target, profile)  # noqa: E731
     main = {
@@ -171,14 +214,19 @@ def claims(profile: str | None = None) -> list:
         )
 
     checks = structural_checks(profile)
-    add("C22", checks.p_vs_laplacian, lambda x: x < 1e-8, lambda x: f"largest difference {x:.1e}")
-    add("C23", checks.epsilon_independence, lambda x: x < 1e-10, lambda x: f"max |L(0.1) − L(0.9)| = {x:.1e}")
+    add("C22", checks.p_vs_laplacian, c22_verdict, lambda x: f"largest difference {x:.1e}")
+    add(
+        "C23",
+        checks.epsilon_independence,
+        c23_verdict,
+        lambda x: f"max |L(0.1) − L(0.9)| = {x:.1e}",
+    )
     add(
         "C24",
         checks.directed_subspace,
-        lambda x: x < 0.1,
+        c24_verdict,
         lambda x: f"sine of the largest principal angle between the 24-PVF subspaces: {x:.3f}",
     )
-    add("C25", checks.petrik, lambda x: x < 1e-10, lambda x: f"max error {x:.1e}")
+    add("C25", checks.petrik, c25_verdict, lambda x: f"max error {x:.1e}")
     order = list(CLAIM_TEXT)
     return sorted(records, key=lambda r: order.index(r.id))
