@@ -176,3 +176,23 @@ def test_graph_layers_places_the_loop() -> None:
     assert position[("node", "src")][0] == 0 and position[("topic", "/a")][0] == 1
     assert position[("node", "mid")][0] == 2 and position[("topic", "/b")][0] == 3
     assert [(a, b) for a, b, back in edges if back] == [(("topic", "/b"), ("node", "src"))]
+
+
+def test_library_calls_name_what_is_wrong_with_their_input(tmp_path):
+    from thesis_lib.navigation.deploy.geo import GeoDatum
+    from thesis_lib.navigation.deploy.messages import Quaternion, yaw_from_quaternion
+    from thesis_lib.navigation.deploy.onnx import OnnxPolicy
+
+    with pytest.raises(ValueError, match="GeoDatum.latitude must be a number, got str"):
+        GeoDatum("43.7", 10.4)
+    with pytest.raises(ValueError, match="GeoDatum.longitude must be a number, got NoneType"):
+        GeoDatum(43.7, None)
+    assert GeoDatum(np.float32(43.7), 10).latitude == pytest.approx(43.7)
+    with pytest.raises(ValueError, match="orientation must be a Quaternion, got NoneType"):
+        yaw_from_quaternion(None)
+    with pytest.raises(ValueError, match="orientation.w must be a finite number"):
+        yaw_from_quaternion(Quaternion(w=float("nan")))
+    with pytest.raises(ValueError, match="is a directory"):
+        OnnxPolicy(tmp_path)
+    with pytest.raises(ValueError, match="is missing"):
+        OnnxPolicy(tmp_path / "actor.onnx")

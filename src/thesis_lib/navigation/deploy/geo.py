@@ -5,6 +5,7 @@ target input: the thesis took the target from GPS + IMU (sec. 5.1).
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 EARTH_RADIUS: float = 6_378_137.0
@@ -35,6 +36,10 @@ class GeoDatum:
     radius: float = EARTH_RADIUS
 
     def __post_init__(self) -> None:
+        for name in ("latitude", "longitude", "altitude", "radius"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(f"GeoDatum.{name} must be a number, got {type(value).__name__} {value!r}")
         if not (math.isfinite(self.latitude) and -89.0 <= self.latitude <= 89.0):
             raise ValueError(
                 f"GeoDatum.latitude must be a finite number in [-89, 89] deg, got {self.latitude!r}"

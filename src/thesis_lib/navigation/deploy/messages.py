@@ -17,6 +17,7 @@ x forward, y left, angles counter-clockwise positive; the local frame is ENU wit
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -199,7 +200,16 @@ def quaternion_from_yaw(yaw: float) -> Quaternion:
 
 
 def yaw_from_quaternion(q: Quaternion) -> float:
-    """The yaw (rad, in (-pi, pi]) of a quaternion, ZYX convention; it need not be normalised."""
+    """The yaw (rad, in (-pi, pi]) of a quaternion, ZYX convention; it need not be normalised.
+
+    Raises ``ValueError`` naming the field for anything but a :class:`Quaternion` of finite numbers.
+    """
+    if not isinstance(q, Quaternion):
+        raise ValueError(f"orientation must be a Quaternion, got {type(q).__name__} {q!r}")
+    for name in ("x", "y", "z", "w"):
+        value = getattr(q, name)
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+            raise ValueError(f"orientation.{name} must be a finite number, got {value!r}")
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), q.w * q.w + q.x * q.x - q.y * q.y - q.z * q.z)
 
 

@@ -318,11 +318,15 @@ class OnnxPolicy:
     Raises
     ------
     ValueError
-        If the file does not have the three named inputs and the ``cmd`` output.
+        If ``path`` is not a file, or the file does not have the three named inputs and the ``cmd``
+        output.
     """
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
+        if not self.path.is_file():
+            what = "a directory" if self.path.is_dir() else "missing"
+            raise ValueError(f"OnnxPolicy needs an .onnx file written by export_actor; {self.path} is {what}")
         options = ort.SessionOptions()
         options.intra_op_num_threads = 1
         options.inter_op_num_threads = 1
