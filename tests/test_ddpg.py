@@ -361,25 +361,12 @@ def test_mlp_topology_feeds_the_whole_state_to_plain_layers(norm):
 def test_td3_learns_a_closed_form_optimum():
     # the same one-step problem as below, learnt by the recipe of the working agent (issue 19): plain
     # networks, TD3's fixes, a uniform warm-up and Gaussian noise that does not decay
-    config = ddpg.DDPGConfig(
-        net=ddpg.NetConfig(topology="mlp", width=64, norm="none", n_laser=N_LASER),
-        noise=ddpg.NoiseConfig(mode="gaussian", sigma=0.2, eps_decay=1.0),
-        td3=True,
-        warmup_actions="uniform",
-        actor_lr=1e-3,
-        critic_lr=1e-3,
-        tau=0.01,
-        warmup=200,
-        total_steps=2000,
-        batch_size=64,
-        eval_every=2000,
-        eval_episodes=20,
+    net = ddpg.NetConfig(topology="mlp", width=64, norm="none", n_laser=N_LASER)
+    noise = ddpg.NoiseConfig(mode="gaussian", sigma=0.2, eps_decay=1.0)
+    result = ddpg.train(
+        TargetEnv(), closed_form_config(net, noise, td3=True, warmup_actions="uniform"), seed=0
     )
-    result = ddpg.train(TargetEnv(), config, seed=0)
-    rng = np.random.default_rng(123)
-    states = np.concatenate([rng.uniform(0, 1, (2000, N_LASER + 1)), rng.uniform(-1, 1, (2000, 1))], axis=1)
-    optimum = TargetEnv.optimum(states.astype(np.float32))
-    rmse = np.sqrt(((result.policy()(states.astype(np.float32)) - optimum) ** 2).mean(axis=0))
+    rmse, _ = closed_form_errors(result)
     assert np.all(rmse < 0.1), rmse
 
 
@@ -431,28 +418,30 @@ def test_same_seed_same_run_bit_for_bit():
     assert not a.actor().training
 
 
-def test_ddpg_learns_a_closed_form_optimum():
-    # Gaussian noise with a floor keeps exploring around mu(s), where the actor needs dQ/da (over
-    # seeds 0-7 this budget gave per-action RMSEs of at most 0.04 for v and 0.08 for omega)
-    config = ddpg.DDPGConfig(
-        net=ddpg.NetConfig(width=64, branch_width=16, laser_blocks=1, n_laser=N_LASER),
-        noise=ddpg.NoiseConfig(mode="gaussian", eps_decay=0.996, eps_min=0.3),
-        actor_lr=1e-3,
-        critic_lr=1e-3,
-        tau=0.01,
-        warmup=200,
-        total_steps=2000,
-        batch_size=64,
-        eval_every=2000,
-        eval_episodes=20,
-    )
-    result = ddpg.train(TargetEnv(), config, seed=0, eval_env=TargetEnv())
+def closed_form_config(net: ddpg.NetConfig, noise: ddpg.NoiseConfig, **changes) -> ddpg.DDPGConfig:
+    """2,000 steps of the one-step problem of :class:`TargetEnv`, with fast learners."""
+    settings = dict(actor_lr=1e-3, critic_lr=1e-3, tau=0.01, warmup=200, total_steps=2000, batch_size=64)
+    return ddpg.DDPGConfig(net=net, noise=noise, eval_every=2000, eval_episodes=20, **(settings | changes))
+
+
+def closed_form_errors(result: ddpg.DDPGResult) -> tuple[np.ndarray, np.ndarray]:
+    """Per-action RMSE of the trained policy against the optimum on 2,000 fixed states, and that of
+    the best constant policy."""
     rng = np.random.default_rng(123)
     states = np.concatenate([rng.uniform(0, 1, (2000, N_LASER + 1)), rng.uniform(-1, 1, (2000, 1))], axis=1)
     states = states.astype(np.float32)
     optimum = TargetEnv.optimum(states)
     rmse = np.sqrt(((result.policy()(states) - optimum) ** 2).mean(axis=0))
-    best_constant = np.sqrt(((optimum - optimum.mean(axis=0)) ** 2).mean(axis=0))
+    return rmse, np.sqrt(((optimum - optimum.mean(axis=0)) ** 2).mean(axis=0))
+
+
+def test_ddpg_learns_a_closed_form_optimum():
+    # Gaussian noise with a floor keeps exploring around mu(s), where the actor needs dQ/da (over
+    # seeds 0-7 this budget gave per-action RMSEs of at most 0.04 for v and 0.08 for omega)
+    net = ddpg.NetConfig(width=64, branch_width=16, laser_blocks=1, n_laser=N_LASER)
+    noise = ddpg.NoiseConfig(mode="gaussian", eps_decay=0.996, eps_min=0.3)
+    result = ddpg.train(TargetEnv(), closed_form_config(net, noise), seed=0, eval_env=TargetEnv())
+    rmse, best_constant = closed_form_errors(result)
     tolerance = 0.1
     assert np.all(best_constant > 1.5 * tolerance)  # the test can fail: no constant policy passes
     assert np.all(rmse < tolerance), rmse

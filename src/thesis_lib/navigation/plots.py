@@ -99,9 +99,14 @@ def _rates_with_ci(evals: list[Any], outcome: str) -> tuple[float, float, float]
 
 
 def _outcome_bars(ax: plt.Axes, groups: list[str], evals: dict[str, list[Any]]) -> None:
+    _interval_bars(ax, groups, lambda g, outcome: _rates_with_ci(evals[g], outcome))
+
+
+def _interval_bars(ax: plt.Axes, groups: list[str], rate) -> None:
+    """Goal, collision and time-out bars per group, ``rate(group, outcome) -> (rate, low, high)``."""
     x, width = np.arange(len(groups)), 0.27
     for i, (outcome, colour) in enumerate(OUTCOME_COLOURS.items()):
-        stats = np.array([_rates_with_ci(evals[g], outcome) for g in groups])
+        stats = np.array([rate(g, outcome) for g in groups])
         ax.bar(
             x + (i - 1) * width,
             stats[:, 0],
@@ -303,27 +308,16 @@ def plot_ladder(data: Any) -> plt.Figure:
     training."""
     use_style()
     fig, (bars, curves) = plt.subplots(1, 2, figsize=(13, 4.6), gridspec_kw={"width_ratios": [1.5, 1]})
-    x, width = np.arange(len(data.rungs)), 0.27
-    for i, (outcome, colour) in enumerate(OUTCOME_COLOURS.items()):
-        stats = []
-        for rung in data.rungs:
-            rate, n = data.pooled(rung, outcome)
-            stats.append((rate, *wilson_interval(rate, n)))
-        stats = np.array(stats)
-        bars.bar(
-            x + (i - 1) * width,
-            stats[:, 0],
-            width,
-            color=colour,
-            label=outcome,
-            yerr=np.abs(stats[:, 1:].T - stats[:, 0]),
-            capsize=2,
-            error_kw={"elinewidth": 0.8},
-        )
+
+    def pooled(rung: str, outcome: str) -> tuple[float, float, float]:
+        rate, n = data.pooled(rung, outcome)
+        return rate, *wilson_interval(rate, n)
+
+    _interval_bars(bars, list(data.rungs), pooled)
     controller = data.controller.success
     bars.axhline(controller, color="k", lw=1, ls="--", label=f"reactive controller: goal {controller:.0%}")
     names = [f"{r}\n(stored)" if r in data.stored else r for r in data.rungs]
-    bars.set_xticks(x, names, rotation=25, ha="right", fontsize=8)
+    bars.set_xticks(np.arange(len(names)), names, rotation=25, ha="right", fontsize=8)
     bars.set(ylim=(0, 1.05), ylabel="fraction of E0 episodes", title="each rung adds one change")
     bars.legend(fontsize=8, loc="upper left")
     for rung in data.rungs:
