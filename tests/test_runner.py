@@ -53,6 +53,13 @@ def test_cached_jobs_are_read_without_starting_workers(tmp_path, monkeypatch):
     assert len(pools) == 1  # everything cached: no worker pool at all
 
 
+def test_without_the_variable_the_cache_is_the_checkouts_own(monkeypatch):
+    from conftest import ROOT
+
+    monkeypatch.delenv(runner.CACHE_ENV_VAR, raising=False)
+    assert runner.cache_dir() == ROOT / ".cache"  # what make clean-cache removes
+
+
 def test_cache_lives_in_the_configured_directory(tmp_path, monkeypatch):
     monkeypatch.setenv(runner.CACHE_ENV_VAR, str(tmp_path / "here"))
     assert runner.cache_dir() == tmp_path / "here"

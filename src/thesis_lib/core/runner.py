@@ -44,7 +44,7 @@ def cache_dir() -> Path:
     """
     if os.environ.get(CACHE_ENV_VAR):
         return Path(os.environ[CACHE_ENV_VAR]).expanduser().resolve()
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[3]  # src/thesis_lib/core/runner.py -> the checkout
     if (root / "pyproject.toml").is_file():
         return root / ".cache"
     return Path.home() / ".cache" / "thesis_lib"
