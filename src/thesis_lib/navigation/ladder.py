@@ -7,10 +7,9 @@ reconstructs them) reaches the goal in few E0 episodes, while the reactive contr
 laser only, over the working agent's seeds and budget (``working_seeds``, ``working_steps``), then
 scored on the suite E0's fixed episodes, with the controller on the same episodes.
 
-The book profile trains the first rung (the thesis's own runs) and the last (the working agent) while
-it builds; the rungs in between come from the stored run ``navigation-ladder-book``
-(:mod:`thesis_lib.core.references`), made by the same code. The smoke and thesis profiles train
-every rung.
+The book profile reads the rungs of :data:`STORED_RUNGS` from the stored run ``navigation-ladder-book``
+(:mod:`thesis_lib.core.references`), made by the same code, and trains the others while it builds. The
+smoke and thesis profiles train every rung.
 """
 
 from __future__ import annotations
@@ -32,8 +31,10 @@ NOTEBOOK = "notebooks/navigation/ladder.md"
 STORED_DIR = Path(__file__).resolve().parent / "stored"
 STORED_LADDER = "navigation-ladder-book"
 STORED_PROFILE = "book"
-#: the rungs the stored run holds: every rung between the thesis's and the working agent's
-STORED_RUNGS: tuple[str, ...] = nav.RUNGS[1:-1]
+#: the rungs the stored run holds: the first two between the thesis's and the working agent's. The
+#: three after them are trained while the book builds until the stored run holds them too (its first
+#: computation ran out of time for them: a longer build, not a missing result).
+STORED_RUNGS: tuple[str, ...] = nav.RUNGS[1:3]
 
 
 def ladder_jobs(
@@ -125,7 +126,7 @@ def stored_check() -> dict:
 )
 def stored_ladder_runs() -> dict:
     """The rungs the book profile does not train while building, trained and scored at that profile
-    (five rungs of three seeds of 100,000 steps: about an hour and a half on two cores)."""
+    (each rung three seeds of 100,000 steps as one batched model: about 20 minutes of one core)."""
     warm_cache(training_calls(STORED_PROFILE, STORED_RUNGS), desc="stored ladder")
     runs = _runs(STORED_PROFILE, STORED_RUNGS)
     curves, evals = _trained(STORED_PROFILE, STORED_RUNGS)
