@@ -12,7 +12,6 @@ from thesis_lib.highway import experiments as highway
 from thesis_lib.highway import scale as highway_scale
 from thesis_lib.navigation import ablation as ab
 from thesis_lib.navigation import experiments as nav
-from thesis_lib.navigation import ladder
 
 
 @dataclasses.dataclass(frozen=True)
@@ -122,7 +121,7 @@ def test_every_stored_run_matches_the_configuration_the_library_runs_now():
     assert (
         set(references.STORED)
         == set(book.stored_runs())
-        == {highway_scale.REFERENCE, highway_scale.SEEDS_REFERENCE, ab.STORED_ABLATIONS, ladder.STORED_LADDER}
+        == {highway_scale.REFERENCE, highway_scale.SEEDS_REFERENCE, ab.STORED_ABLATIONS}
     )
     for name in references.STORED:
         run = references.load(name)  # raises StaleReference otherwise

@@ -7,34 +7,31 @@ reconstructs them) reaches the goal in few E0 episodes, while the reactive contr
 laser only, over the working agent's seeds and budget (``working_seeds``, ``working_steps``), then
 scored on the suite E0's fixed episodes, with the controller on the same episodes.
 
-The book profile reads the rungs of :data:`STORED_RUNGS` from the stored run ``navigation-ladder-book``
-(:mod:`thesis_lib.core.references`), made by the same code, and trains the others while it builds. The
-smoke and thesis profiles train every rung.
+Every profile trains every rung (the book profile while it builds: five batched jobs of three seeds
+beside the thesis's own runs). A stored run could hold the intermediate rungs, as one holds five
+ablations (:data:`STORED_RUNGS`, empty for now: the first attempt to store them ran out of time).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from thesis_lib.core.profiles import budget, current_profile
-from thesis_lib.core.references import load, register_stored
-from thesis_lib.core.runner import run_jobs, warm_cache
+from thesis_lib.core.runner import run_jobs
 from thesis_lib.core.seeding import spawn_seeds
 from thesis_lib.navigation import experiments as nav
 from thesis_lib.navigation.controller import ReactiveController
 from thesis_lib.navigation.env import suite
 
 NOTEBOOK = "notebooks/navigation/ladder.md"
-STORED_DIR = Path(__file__).resolve().parent / "stored"
-STORED_LADDER = "navigation-ladder-book"
 STORED_PROFILE = "book"
-#: the rungs the stored run holds: the first two between the thesis's and the working agent's. The
-#: three after them are trained while the book builds until the stored run holds them too (its first
-#: computation ran out of time for them: a longer build, not a missing result).
-STORED_RUNGS: tuple[str, ...] = nav.RUNGS[1:3]
+#: the rungs a stored run holds (read, not trained, by the book profile). None yet: the first attempt to
+#: store the intermediate rungs ran out of the session's time, so the book profile trains every rung while
+#: it builds (a longer build, not a missing result); when a stored run holds some, name them here and
+#: register it (``register_stored``, as the ablations do).
+STORED_RUNGS: tuple[str, ...] = ()
 
 
 def ladder_jobs(
@@ -105,38 +102,6 @@ def evaluation_jobs(profile: str | None, rungs: tuple[str, ...]) -> list[tuple[s
     return jobs
 
 
-def stored_config() -> dict:
-    """What the stored run runs: each stored rung's training runs and the E0 episodes that score them."""
-    env, episodes = _e0(STORED_PROFILE)
-    return {
-        "runs": ladder_jobs(STORED_PROFILE, STORED_RUNGS),
-        "evaluation": {"env": env, "episodes": episodes, "seed": nav.EVAL_SEED},
-    }
-
-
-def stored_check() -> dict:
-    """Trains the first stored rung for its first 2,000 steps and repeats its first seed's training
-    episodes in that span (outcomes and returns), bit for bit (about 20 s)."""
-    jobs = ladder_jobs(STORED_PROFILE, STORED_RUNGS[:1])
-    return {"check": nav.first_episodes_again(jobs[0][1], tuple(s for _, _, s in jobs))}
-
-
-@register_stored(
-    STORED_LADDER, notebook=NOTEBOOK, config=stored_config, directory=STORED_DIR, check=stored_check
-)
-def stored_ladder_runs() -> dict:
-    """The rungs the book profile does not train while building, trained and scored at that profile
-    (each rung three seeds of 100,000 steps as one batched model: about 20 minutes of one core)."""
-    warm_cache(training_calls(STORED_PROFILE, STORED_RUNGS), desc="stored ladder")
-    runs = _runs(STORED_PROFILE, STORED_RUNGS)
-    curves, evals = _trained(STORED_PROFILE, STORED_RUNGS)
-    return {
-        "check": nav.first_episodes(runs[STORED_RUNGS[0]][0]),
-        "curves": {rung: {"steps": c.steps, "success": c.success} for rung, c in curves.items()},
-        "evals": {rung: [nav.evaluation_data(e) for e in per_seed] for rung, per_seed in evals.items()},
-    }
-
-
 @dataclass(frozen=True)
 class Ladder:
     """Every rung's E0 evaluations (one per seed) and training curves, with the controller's E0
@@ -156,7 +121,8 @@ class Ladder:
 
 
 def live_rungs(profile: str | None = None) -> tuple[str, ...]:
-    """The rungs the profile trains while it builds (under ``book``, all but :data:`STORED_RUNGS`)."""
+    """The rungs the profile trains while it builds (under ``book``, all but :data:`STORED_RUNGS`, which
+    is empty for now: every rung)."""
     stored = STORED_RUNGS if current_profile(profile) == STORED_PROFILE else ()
     return tuple(r for r in nav.RUNGS if r not in stored)
 
@@ -171,20 +137,9 @@ def precompute_calls(profile: str | None = None) -> tuple[list[tuple], list[tupl
 
 
 def ladder(profile: str | None = None) -> Ladder:
-    """Train and score every rung the profile trains (cached); under the ``book`` profile, read the
-    intermediate rungs from the stored run."""
+    """Train and score every rung the profile trains (cached), with the controller on the same episodes."""
     live = live_rungs(profile)
-    stored = tuple(r for r in nav.RUNGS if r not in live)
     curves, evals = _trained(profile, live)
-    provenance = ""
-    if stored:
-        run = load(STORED_LADDER)
-        for rung in stored:
-            curves[rung] = nav.EvalCurve(
-                run.array("curves", rung, "steps"), run.array("curves", rung, "success")
-            )
-            evals[rung] = [nav.evaluation_from_data(d) for d in run.data["evals"][rung]]
-        provenance = run.describe()
     env, episodes = _e0(profile)
     controller = nav.evaluate_policy(ReactiveController(env), env, episodes=episodes, seed=nav.EVAL_SEED)
-    return Ladder(nav.RUNGS, evals, curves, controller, stored, provenance)
+    return Ladder(nav.RUNGS, evals, curves, controller, tuple(r for r in nav.RUNGS if r not in live), "")
