@@ -18,7 +18,7 @@ from thesis_lib.core import registry
 from thesis_lib.core.profiles import budget
 from thesis_lib.navigation import plots_world as plots
 from thesis_lib.navigation import world
-from thesis_lib.navigation.ddpg import Actor, Critic, NetConfig, NoiseConfig, parameter_counts
+from thesis_lib.navigation.ddpg import Actor, Critic, DDPGConfig, NetConfig, NoiseConfig, parameter_counts
 from thesis_lib.navigation.env import NavConfig, nav_reward
 
 IDS = (
@@ -163,7 +163,9 @@ def test_hyperparameters_carry_the_profiles_values_and_provenance():
     assert env["reset_mode"].value == "thesis"
     assert all(r.provenance.split(":")[0].split()[0] in {"THESIS", "AMBIG", "EXT", "REC"} for r in rows)
     assert all(r.description for r in rows)
-    assert len(agent) == 33 and len(env) == len(NavConfig.__dataclass_fields__)
+    nested = len(NetConfig.__dataclass_fields__) + len(NoiseConfig.__dataclass_fields__)
+    assert len(agent) == len(DDPGConfig.__dataclass_fields__) - 2 + nested  # net and noise, flattened
+    assert len(env) == len(NavConfig.__dataclass_fields__)
     assert world.agent_config("thesis").net == NetConfig()
     assert world.agent_config("smoke").noise == NoiseConfig()
 
