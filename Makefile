@@ -12,7 +12,7 @@ STAMP       := $(VENV)/.installed
 THESIS_PROFILE ?= book
 export THESIS_PROFILE
 
-.PHONY: book serve test lint lock venv clean clean-cache
+.PHONY: book part run serve test lint lock venv clean clean-cache
 
 venv: $(STAMP)
 
@@ -33,9 +33,32 @@ $(STAMP): environment.lock pyproject.toml
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
+# The experiments run first, here in the terminal where their progress bars show (each Part's
+# independent runs side by side, with an ETA); the pages then execute from the cache.
 book: $(STAMP)
+	$(BIN)/python -m thesis_lib precompute
 	$(BIN)/jupyter-book build . --config book/_config.yml --toc book/_toc.yml
 	@echo "The book (profile $(THESIS_PROFILE)) is at $(CURDIR)/_build/html/index.html"
+
+# One Part with the Background and the results overview: make part PART=pvf (or navigation, highway).
+# It builds into _build/part-PART, apart from the whole book's pages; the results cache is shared.
+PARTS := background pvf navigation highway
+part: $(STAMP)
+	@case " $(PARTS) " in *" $(PART) "*) ;; *) echo "error: name a Part: make part PART=<one of: $(PARTS)>" >&2; exit 1;; esac
+	$(BIN)/python -m thesis_lib precompute --part $(PART)
+	mkdir -p _build/part-$(PART)
+	$(BIN)/python -c 'import sys, yaml; from thesis_lib import book; \
+		yaml.safe_dump(book.part_toc(yaml.safe_load(open("book/_toc.yml")), sys.argv[1:]), sys.stdout, sort_keys=False)' \
+		background $(PART) > _build/part-$(PART)/_toc.yml
+	THESIS_PARTS=background,$(PART) $(BIN)/jupyter-book build . --config book/_config.yml \
+		--toc _build/part-$(PART)/_toc.yml --path-output _build/part-$(PART)
+	@echo "$(PART) (profile $(THESIS_PROFILE)) is at $(CURDIR)/_build/part-$(PART)/_build/html/index.html"
+
+# Re-execute one notebook as a reader would: make run NB=notebooks/pvf/goal_transfer.md [THESIS_PROFILE=smoke];
+# the executed notebook, outputs included, is written under _build/executed/.
+run: $(STAMP)
+	@test -n "$(NB)" || { echo "error: name a notebook: make run NB=notebooks/pvf/goal_transfer.md" >&2; exit 1; }
+	$(BIN)/python -m thesis_lib execute $(NB)
 
 # Serve the built HTML on this machine only (PORT=8000 by default); Ctrl-C stops it.
 PORT ?= 8000

@@ -1,6 +1,9 @@
 format: jb-book
 root: book/intro
 parts:
+  - caption: Results
+    chapters:
+      - file: notebooks/overview
   - caption: Background
     numbered: true
     chapters:
@@ -50,4 +53,5 @@ parts:
       - file: notebooks/highway/conclusions
   - caption: Back matter
     chapters:
+      - file: book/execution
       - file: book/bibliography

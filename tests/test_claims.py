@@ -6,7 +6,21 @@ from thesis_lib.core.claims import Ledger, Verdict, fraction_verdict, judge
 
 
 def record(measured, predicate):
-    return judge(id="x/C1", statement="s", source="thesis", measured=measured, predicate=predicate)
+    return judge(
+        id="x/C1",
+        statement="s",
+        source="thesis",
+        measured=measured,
+        predicate=predicate,
+        tolerance="< 1, a choice",
+    )
+
+
+def test_every_row_declares_its_tolerance():
+    for bad in ("", "  ", None):
+        with pytest.raises(ValueError, match="x/C1.*tolerance"):
+            judge(id="x/C1", statement="s", source="t", measured=0, predicate=lambda m: True, tolerance=bad)
+    assert record(0.1, lambda m: m < 1).tolerance == "< 1, a choice"
 
 
 def test_verdict_comes_from_the_predicate():
@@ -34,3 +48,4 @@ def test_ledger_renders_as_text_html_and_json():
     payload = json.loads(ledger.to_json())
     assert payload["claims"][0]["verdict"] == "confirmed"
     assert payload["claims"][0]["thesis_value"] is None
+    assert payload["claims"][0]["tolerance"] == "< 1, a choice" and "tolerance" in ledger._repr_html_()

@@ -114,3 +114,18 @@ def test_navigation_evaluate_names_the_flag_and_the_valid_values(capsys):
         assert flag in err and valid in err, err
     assert main(["navigation", "evaluate", "--agent", "sb3", "--sensor", "depth"]) == 2
     assert "laser only" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_execute_runs_one_notebook_and_keeps_its_figures(tmp_path, capsys):
+    from conftest import ROOT
+
+    page = ROOT / "notebooks" / "background" / "mdp_experiments.md"
+    assert main(["execute", str(page), "--out", str(tmp_path)]) == 0
+    written = tmp_path / "notebooks" / "background" / "mdp_experiments.ipynb"
+    assert f"wrote {written}" in capsys.readouterr().out
+    cells = json.loads(written.read_text())["cells"]
+    outputs = [o for c in cells if c["cell_type"] == "code" for o in c["outputs"]]
+    assert any("image/png" in o.get("data", {}) for o in outputs)
+    assert main(["execute", str(ROOT / "README.md")]) == 2
+    assert "not a notebook page" in capsys.readouterr().err

@@ -9,20 +9,28 @@ pymunk, and ``draw(id)`` imports exactly one Part.
 - :func:`data`: the data behind it;
 - :func:`reproduce`: the figure as PNG and its data as JSON, for ``python -m thesis_lib reproduce``;
 - :func:`ledger`: the claims ledger of one Part, or of all;
+- :func:`summary`: the results overview, computed from the ledgers;
+- :func:`precompute`: each Part's independent experiments, side by side, cached (``make book`` runs it
+  in the terminal first, where its progress bars show, so the pages then read results);
+- :func:`parts_in_build`, :func:`part_toc`: the Parts a build holds (``make part``);
 - :func:`store`: recompute a stored reference run.
 """
 
 from __future__ import annotations
 
+import datetime
 import importlib
 import json
+import os
+import posixpath
+from collections.abc import Sequence
 from pathlib import Path
 from types import ModuleType
 from typing import Any
 
 from thesis_lib.background import catalog as background_catalog
 from thesis_lib.core import references, registry
-from thesis_lib.core.claims import Ledger
+from thesis_lib.core.claims import Ledger, Summary, claim_anchor
 from thesis_lib.core.profiles import current_profile
 from thesis_lib.core.registry import Declared
 from thesis_lib.highway import catalog as highway_catalog
@@ -73,10 +81,36 @@ def data(id: str, *, profile: str | None = None) -> Any:
     return figure(id).compute(current_profile(profile))
 
 
+#: Set by the book's Sphinx extension: the folder where :func:`draw` leaves each figure's data as JSON,
+#: which the build then copies into the HTML and links from the figure's caption.
+FIGURE_DATA_VARIABLE = "THESIS_FIGURE_DATA"
+
+
+def data_file_name(id: str) -> str:
+    """The file name of figure ``id``'s PNG or JSON, without suffix (ids hold dots and slashes)."""
+    return id.replace("/", "_")
+
+
 def draw(id: str, *, profile: str | None = None) -> Any:
-    """The matplotlib figure ``id`` under ``profile``, computed (or read from the cache) and drawn."""
-    spec = figure(id)
-    return spec.plot(spec.compute(current_profile(profile)))
+    """The matplotlib figure ``id`` under ``profile``, computed (or read from the cache) and drawn;
+    inside a book build (``$THESIS_FIGURE_DATA`` set) its data is also written there as JSON."""
+    spec, profile = figure(id), current_profile(profile)
+    values = spec.compute(profile)
+    if os.environ.get(FIGURE_DATA_VARIABLE):
+        folder = Path(os.environ[FIGURE_DATA_VARIABLE])
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / f"{data_file_name(id)}.json").write_text(_data_json(id, profile, values))
+    return spec.plot(values)
+
+
+def _data_json(id: str, profile: str, values: Any) -> str:
+    payload = {
+        "id": id,
+        "title": declared(id).title,
+        "profile": profile,
+        "data": registry.to_jsonable(values),
+    }
+    return json.dumps(payload, indent=1)
 
 
 def reproduce(id: str, *, profile: str | None = None, out_dir: Path | str = ".") -> tuple[Path, Path]:
@@ -91,17 +125,11 @@ def reproduce(id: str, *, profile: str | None = None, out_dir: Path | str = ".")
     fig = spec.plot(values)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    name = id.replace("/", "_")  # ids hold dots (pvf/fig-6.22): never use with_suffix here
+    name = data_file_name(id)  # ids hold dots (pvf/fig-6.22): never use with_suffix here
     png, data_path = out_dir / f"{name}.png", out_dir / f"{name}.json"
     fig.savefig(png, dpi=150)
     plt.close(fig)
-    payload = {
-        "id": id,
-        "title": declared(id).title,
-        "profile": profile,
-        "data": registry.to_jsonable(values),
-    }
-    data_path.write_text(json.dumps(payload, indent=1))
+    data_path.write_text(_data_json(id, profile, values))
     return png, data_path
 
 
@@ -112,7 +140,108 @@ def ledger(part: str | None = None, *, profile: str | None = None) -> Ledger:
         raise ValueError(f"unknown part {part!r}; parts with claims: " + ", ".join(ledger_parts()))
     parts = [part] if part is not None else ledger_parts()
     records = [r for p in parts for r in importlib.import_module(f"thesis_lib.{p}.ledger").claims(profile)]
-    return Ledger(records, profile=profile)
+    return Ledger(records, profile=profile, part=part)
+
+
+#: The page of the results overview, whose links to the ledgers' rows are relative to it.
+OVERVIEW_PAGE = "notebooks/overview"
+
+
+def summary(parts: Sequence[str] | None = None, *, profile: str | None = None) -> Summary:
+    """The results overview of ``parts`` (every Part when ``None``, in the book's order): counts by
+    verdict and the headline claims each Part's catalog lists, linked to their ledger rows."""
+    profile = current_profile(profile)
+    parts = list(CATALOGS) if parts is None else list(parts)
+    unknown = [p for p in parts if p not in CATALOGS]
+    if unknown:
+        raise ValueError(f"unknown parts {unknown}; parts: " + ", ".join(CATALOGS))
+    ledgers, headlines = {}, []
+    for part in parts:
+        catalog, book_ledger = CATALOGS[part], ledger(part, profile=profile)
+        ledgers[catalog.TITLE] = book_ledger
+        by_id = {r.id: r for r in book_ledger.records}
+        page = posixpath.relpath(
+            catalog.LEDGER_NOTEBOOK.removesuffix(".md"), posixpath.dirname(OVERVIEW_PAGE)
+        )
+        for claim_id in catalog.HEADLINE_CLAIMS:
+            if claim_id not in by_id:
+                raise RuntimeError(
+                    f"{part}'s catalog lists headline claim {claim_id!r}, which its ledger lacks"
+                )
+            href = f"{page}.html#{claim_anchor(part, claim_id)}"
+            headlines.append((catalog.TITLE, by_id[claim_id], href))
+    built = datetime.date.today().isoformat()
+    return Summary(ledgers, headlines, profile=profile, built=built)
+
+
+def precompute(part: str | None = None, *, profile: str | None = None) -> dict[str, int]:
+    """Run the independent experiments of ``part`` (every Part when ``None``) side by side and cache
+    them; returns how many runs each Part computed (Parts with no such list are left out)."""
+    parts = list(CATALOGS) if part is None else [part]
+    if part is not None and part not in CATALOGS:
+        raise ValueError(f"unknown part {part!r}; parts: " + ", ".join(CATALOGS))
+    done = {}
+    for name in parts:
+        module = importlib.import_module(f"thesis_lib.{name}.ledger")
+        if hasattr(module, "precompute"):
+            done[name] = module.precompute(profile)
+    return done
+
+
+#: ``make part PART=...`` sets this to the Parts it builds (the Background always among them).
+PARTS_VARIABLE = "THESIS_PARTS"
+
+
+def part_toc(toc: dict, parts: Sequence[str]) -> dict:
+    """The table of contents ``toc`` (``book/_toc.yml``, parsed) cut to ``parts``: the sections whose
+    pages belong to one of them (``notebooks/<part>/``, ``book/chapters/<part>/``) and those that
+    belong to no Part (the results, the back matter)."""
+    unknown = [p for p in parts if p not in CATALOGS]
+    if unknown:
+        raise ValueError(f"unknown parts {unknown}; parts: " + ", ".join(CATALOGS))
+
+    def owner(section: dict) -> str | None:
+        for chapter in section.get("chapters", []):
+            for part in CATALOGS:
+                if chapter["file"].startswith((f"notebooks/{part}/", f"book/chapters/{part}/")):
+                    return part
+        return None
+
+    return {**toc, "parts": [s for s in toc["parts"] if owner(s) in (None, *parts)]}
+
+
+def parts_in_build() -> list[str]:
+    """The Parts of the book being built: those ``$THESIS_PARTS`` names (comma-separated), else all."""
+    named = [p for p in os.environ.get(PARTS_VARIABLE, "").split(",") if p]
+    unknown = [p for p in named if p not in CATALOGS]
+    if unknown:
+        raise ValueError(f"{PARTS_VARIABLE} names unknown parts {unknown}; parts: " + ", ".join(CATALOGS))
+    return [p for p in CATALOGS if p in named] if named else list(CATALOGS)
+
+
+def execute_notebook(path: Path | str, *, out_root: Path | str = "_build/executed") -> Path:
+    """Execute the MyST notebook ``path`` (a page of the book) as a reader would, in a fresh kernel
+    in its own folder, under ``$THESIS_PROFILE``; write it with its outputs as ``.ipynb`` under
+    ``out_root`` (same relative path) and return that path. A failing cell raises, naming it."""
+    import jupytext  # the book's tooling: imported only when a notebook is run
+    from nbclient import NotebookClient
+
+    path = Path(path)
+    notebook = jupytext.read(path) if path.suffix == ".md" and path.is_file() else None
+    if notebook is None or "kernelspec" not in notebook.metadata:  # a page with code declares its kernel
+        raise ValueError(f"not a notebook page of the book (a MyST .md file with a kernel): {str(path)!r}")
+    NotebookClient(
+        notebook, timeout=None, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
+    ).execute()
+    relative = (
+        path.resolve().relative_to(Path.cwd().resolve())
+        if path.resolve().is_relative_to(Path.cwd().resolve())
+        else Path(path.name)
+    )
+    target = Path(out_root) / relative.with_suffix(".ipynb")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    jupytext.write(notebook, target, fmt="ipynb")
+    return target
 
 
 def stored_runs() -> dict[str, tuple[str, str]]:

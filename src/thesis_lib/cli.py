@@ -1,8 +1,13 @@
-"""Command line: ``python -m thesis_lib {list, reproduce, claims, store, navigation}``.
+"""Command line: ``python -m thesis_lib {list, reproduce, claims, precompute, execute, store, navigation}``.
 
 - ``list``: every registered figure id with the notebook that shows it;
 - ``reproduce ID [--profile P] [--out DIR]``: regenerate one figure as PNG (and its data as JSON);
-- ``claims [--part PART] [--profile P] [--json]``: print the claims ledger;
+- ``claims [--part PART] [--profile P] [--json] [--summary]``: print the claims ledger, or with
+  ``--summary`` the results overview (counts by verdict per Part and the headline claims);
+- ``execute NOTEBOOK``: run one page's notebook in a fresh kernel under ``$THESIS_PROFILE`` and write
+  it, outputs included, as ``.ipynb`` under ``_build/executed/`` (``make run NB=...``);
+- ``precompute [--part PART] [--profile P]``: run each Part's independent experiments side by side
+  and cache them, with progress bars (``make book`` runs it before the pages execute);
 - ``store NAME [--revalidate]``: compute a stored reference run (:mod:`thesis_lib.core.references`) and
   write its file; with ``--revalidate``, repeat only its cheap check and accept today's code if the
   piece comes out as stored;
@@ -41,6 +46,17 @@ def _parser() -> argparse.ArgumentParser:
     claims.add_argument("--part", help="only this part's claims (e.g. background)")
     claims.add_argument("--profile", help=f"one of {', '.join(PROFILES)}")
     claims.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    claims.add_argument(
+        "--summary", action="store_true", help="the results overview: verdict counts and headline claims"
+    )
+    precompute = commands.add_parser(
+        "precompute", help="run and cache each Part's experiments, with progress bars (long)"
+    )
+    precompute.add_argument("--part", help="only this part (e.g. pvf)")
+    precompute.add_argument("--profile", help=f"one of {', '.join(PROFILES)}")
+    execute = commands.add_parser("execute", help="run one notebook page; write it as .ipynb with outputs")
+    execute.add_argument("notebook", help="a page, e.g. notebooks/pvf/goal_transfer.md")
+    execute.add_argument("--out", default="_build/executed", help="output folder (default _build/executed)")
     store = commands.add_parser("store", help="compute a stored reference run and write its JSON file (long)")
     store.add_argument("name", help="a stored run, e.g. highway-thesis-scale (see `list`)")
     store.add_argument(
@@ -118,6 +134,14 @@ def main(argv: list[str] | None = None) -> int:
             print(json.dumps(result, indent=1) if args.json else _rates_table(result))
         elif args.command == "store":
             print(f"wrote {book.store(args.name, revalidate=args.revalidate)}")
+        elif args.command == "execute":
+            print(f"wrote {book.execute_notebook(args.notebook, out_root=args.out)}")
+        elif args.command == "precompute":
+            for part, computed in book.precompute(args.part, profile=args.profile).items():
+                print(f"{part}: {computed} runs computed, the rest read from the cache")
+        elif args.summary:
+            summary = book.summary([args.part] if args.part else None, profile=args.profile)
+            print(summary.to_json() if args.json else summary.to_text())
         else:
             ledger = book.ledger(args.part, profile=args.profile)
             print(ledger.to_json() if args.json else ledger.to_text())

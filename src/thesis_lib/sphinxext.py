@@ -8,18 +8,26 @@
   ``THESIS_PROFILE`` never shows stale outputs of another profile; the cache is also keyed by a hash
   of the library's source (:func:`thesis_lib.core.runner.library_fingerprint`), since a notebook's
   outputs change when the library does even if its cells do not.
+- Every figure whose caption names its id (``figure id `pvf/fig-6.22```) gets the command that
+  remakes it and a link to the data behind it: the notebooks' :func:`thesis_lib.book.draw` writes each
+  figure's data as JSON into ``_build/figure-data`` (the folder ``$THESIS_FIGURE_DATA`` names, set
+  here before the notebooks run), and the build copies that folder into the HTML.
 """
 
 from __future__ import annotations
 
+import os
 import shutil
 from pathlib import Path
 
 import mathjax
+from docutils import nodes
 from sphinx.application import Sphinx
 from sphinx.config import Config
+from sphinx.transforms.post_transforms import SphinxPostTransform
+from sphinx.util.osutil import relative_uri
 
-from thesis_lib import __version__
+from thesis_lib import __version__, book
 from thesis_lib.core.profiles import current_profile
 from thesis_lib.core.runner import library_fingerprint
 
@@ -41,6 +49,47 @@ def _configure(app: Sphinx, config: Config) -> None:
             if stale.name != fingerprint:
                 shutil.rmtree(stale, ignore_errors=True)
     config.nb_execution_cache_path = str(profile_caches / fingerprint)
+    os.environ[book.FIGURE_DATA_VARIABLE] = str(_figure_data(app))
+
+
+FIGURE_DATA = "figure-data"  # beside the HTML's folder, and inside it once built
+
+
+def _figure_data(app: Sphinx) -> Path:
+    return Path(app.outdir).parent / FIGURE_DATA
+
+
+class FigureRemakes(SphinxPostTransform):
+    """Ends the caption of every figure that names a registered id with the command that remakes it
+    and, where the build wrote it, a link to its data as JSON."""
+
+    default_priority = 900
+    formats = ("html",)
+
+    def run(self, **kwargs) -> None:
+        for caption in self.document.findall(nodes.caption):
+            ids = [n.astext() for n in caption.findall(nodes.literal) if n.astext() in book.DECLARED]
+            if not ids:
+                continue
+            id = ids[-1]
+            caption += [
+                nodes.Text(" Remake it with "),
+                nodes.literal(text=f"python -m thesis_lib reproduce {id}"),
+            ]
+            name = f"{book.data_file_name(id)}.json"
+            if (_figure_data(self.app) / name).is_file():
+                here = self.app.builder.get_target_uri(self.env.docname)
+                link = relative_uri(here, f"{FIGURE_DATA}/{name}")
+                caption += [
+                    nodes.Text("; "),
+                    nodes.reference("", "its data as JSON", refuri=link, internal=False),
+                ]
+            caption += nodes.Text(".")
+
+
+def _copy_figure_data(app: Sphinx, exception: Exception | None) -> None:
+    if exception is None and app.builder.format == "html" and _figure_data(app).is_dir():
+        shutil.copytree(_figure_data(app), Path(app.outdir) / FIGURE_DATA, dirs_exist_ok=True)
 
 
 def _copy_mathjax(app: Sphinx, exception: Exception | None) -> None:
@@ -51,4 +100,6 @@ def _copy_mathjax(app: Sphinx, exception: Exception | None) -> None:
 def setup(app: Sphinx) -> dict:
     app.connect("config-inited", _configure, priority=100)
     app.connect("build-finished", _copy_mathjax)
+    app.connect("build-finished", _copy_figure_data)
+    app.add_post_transform(FigureRemakes)
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True}

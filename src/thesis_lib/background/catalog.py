@@ -25,6 +25,11 @@ FIGURES: tuple[Declared, ...] = (
     ),
 )
 
+#: The Part's title in the book, and the claims the results overview (book/overview.md) lists
+#: for it: the ones a reader of the thesis would ask about first.
+TITLE = "Background"
+HEADLINE_CLAIMS: tuple[str, ...] = ("background/C9", "background/C11")
+
 #: The notebook that shows this Part's claims ledger (:mod:`thesis_lib.background.ledger`).
 LEDGER_NOTEBOOK = "notebooks/background/mdp_experiments.md"
 

@@ -1,6 +1,9 @@
 """The Background chapter's claims ledger: C9, C10 and C11 of the Part III spec, and the max-norm
 contraction of thesis 002 ch. 2 footnote 2, each judged from the runs of
 :mod:`thesis_lib.background.experiments`.
+
+Every threshold is a named constant below, and each claim's declared tolerance (:data:`TOLERANCES`)
+is written from those constants, so the table's words and the code agree.
 """
 
 from __future__ import annotations
@@ -12,10 +15,74 @@ from thesis_lib.background.experiments import (
     dp_convergence,
     td_curves,
 )
-from thesis_lib.core.claims import ClaimRecord, fraction_verdict, judge
+from thesis_lib.core.claims import ClaimRecord, Verdict, fraction_verdict, judge
 from thesis_lib.core.profiles import current_profile
 from thesis_lib.core.seeding import make_rng
 from thesis_lib.rl import tabular
+
+# --- thresholds and declared tolerances -----------------------------------------------------------
+
+#: C9: the largest of the three gaps (VI vs PI values, VI's greedy policy vs V*, closed form 2.17 vs
+#: iterated evaluation) may be this large: the Part III spec's number (sec. 7, "to 1e-8"), applied here
+#: to all three
+C9_TOLERANCE = 1e-8
+#: The contraction: the theorem's bound is gamma itself; this slack for float64 round-off in a ratio of
+#: two max-norms is a choice
+CONTRACTION_SLACK = 1e-12
+#: C10: the two targets must agree exactly; the thesis says "exactly", and with a greedy a' both are
+#: the same floating-point expression r + gamma max_a' Q(s', a')
+C10_GAP = 0.0
+
+
+def _sci(x: float) -> str:
+    return f"{x:.0e}".replace("e-0", "e-")
+
+
+#: Each claim's tolerance: what counts as agreement, and where the numbers come from.
+TOLERANCES: dict[str, str] = {
+    "background/C9": (
+        f"largest of the three gaps ≤ {_sci(C9_TOLERANCE)}: the Part III spec's threshold (sec. 7), used "
+        "for all three"
+    ),
+    "background/contraction": (
+        f"ratio ≤ γ + {_sci(CONTRACTION_SLACK)}: γ is the theorem's bound (footnote 2), the slack for "
+        "float64 round-off a choice"
+    ),
+    "background/C10": (
+        f"greedy-a' gap = {C10_GAP:g}, exactly: the thesis says 'exactly' and both targets are the same "
+        "float expression"
+    ),
+    "background/C11": (
+        "confirmed if every run of ε = 1/k ends with an optimal greedy policy, partly if some do, refuted "
+        "if none; the episode budget is the profile's (a choice: GLIE promises the limit only)"
+    ),
+}
+
+
+def c9_verdict(m: tuple[float, float, float]) -> bool:
+    """C9 (thesis 002 Theorem 1, eq. 2.17) from (max |V_VI - V_PI|, max |V^(VI policy) - V*|,
+    max |closed form - iterated|): every gap within ``C9_TOLERANCE``."""
+    return max(m) <= C9_TOLERANCE
+
+
+def contraction_verdict(m: tuple[float, float]) -> bool:
+    """Thesis 002 ch. 2 footnote 2 from (largest ratio ||T*U - T*W|| / ||U - W||, gamma): the ratio is
+    at most gamma, up to ``CONTRACTION_SLACK``."""
+    ratio, gamma = m
+    return ratio <= gamma + CONTRACTION_SLACK
+
+
+def c10_verdict(m: tuple[float, float]) -> bool:
+    """C10 (thesis 002 sec. 2.4.2) from (largest target gap with a greedy a', with a random a'): the
+    greedy gap is ``C10_GAP``; the random one is shown for contrast and not judged."""
+    return m[0] <= C10_GAP
+
+
+def c11_verdict(fraction: float) -> Verdict:
+    """C11 (thesis 002 Def. 15) from the share of runs with epsilon = 1/k that end with an optimal
+    greedy policy: confirmed if all, refuted if none, partly otherwise."""
+    return fraction_verdict(fraction)
+
 
 # --- the ledger ------------------------------------------------------------------------------------
 
@@ -58,7 +125,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 float(dp.vi_policy_gap.max()),
                 float(dp.evaluation_gap.max()),
             ),
-            predicate=lambda m: max(m) <= 1e-8,
+            predicate=c9_verdict,
+            tolerance=TOLERANCES["background/C9"],
             fmt=lambda m: (
                 f"max |V_VI - V_PI| = {m[0]:.1e}, max |V^(VI policy) - V*| = {m[1]:.1e}, "
                 f"max |closed - iterated| = {m[2]:.1e} over {len(dp.vi_pi_gap)} MDPs"
@@ -68,16 +136,18 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             id="background/contraction",
             statement="The Bellman optimality operator is a max-norm contraction of modulus gamma",
             source="thesis 002 ch. 2 footnote 2",
-            measured=float(dp.contraction_ratio.max()),
-            predicate=lambda m: m <= gamma + 1e-12,
-            fmt=lambda m: f"max ratio {m:.4f} (gamma = {gamma})",
+            measured=(float(dp.contraction_ratio.max()), gamma),
+            predicate=contraction_verdict,
+            tolerance=TOLERANCES["background/contraction"],
+            fmt=lambda m: f"max ratio {m[0]:.4f} (gamma = {m[1]})",
         ),
         judge(
             id="background/C10",
             statement="SARSA with a greedy policy performs exactly the Q-learning update",
             source="thesis 002 sec. 2.4.2",
             measured=sarsa_greedy_target_gap(),
-            predicate=lambda m: m[0] == 0.0,
+            predicate=c10_verdict,
+            tolerance=TOLERANCES["background/C10"],
             fmt=lambda m: (
                 f"max |target gap| = {m[0]:g} with greedy a' "
                 f"(with a random a': {m[1]:.2f}) over 10,000 random transitions"
@@ -90,7 +160,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "number: this book's reading)",
             source="thesis 002 Def. 15, Algorithms 3-4",
             measured=float(thesis_runs.mean()),
-            predicate=fraction_verdict,
+            predicate=c11_verdict,
+            tolerance=TOLERANCES["background/C11"],
             fmt=lambda m: (
                 f"optimal greedy policy in {m:.0%} of {len(thesis_runs)} runs after "
                 f"{int(td.episodes[-1])} episodes (with epsilon = 10/k: {slower_runs.mean():.0%})"

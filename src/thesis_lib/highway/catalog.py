@@ -85,6 +85,11 @@ FIGURES: tuple[Declared, ...] = (
     ),
 )
 
+#: The Part's title in the book, and the claims the results overview (book/overview.md) lists
+#: for it: the ones a reader of the thesis would ask about first.
+TITLE = "Part III: batch RL for highway driving (thesis 002)"
+HEADLINE_CLAIMS: tuple[str, ...] = ("C1", "C2", "C4", "C14", "C15")
+
 #: The notebook that shows this Part's claims ledger (:mod:`thesis_lib.highway.ledger`).
 LEDGER_NOTEBOOK = "notebooks/highway/conclusions.md"
 

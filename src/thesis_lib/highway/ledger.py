@@ -43,6 +43,7 @@ from thesis_lib.highway.experiments import (
     tree_family_run,
     tree_jobs,
 )
+from thesis_lib.highway.fqi import BOUND_TOLERANCE
 from thesis_lib.highway.trees import CONVERGENT
 
 
@@ -76,12 +77,14 @@ C1_MARGIN_MPH = 5.0
 C3_WITHIN_MPH = 3.0
 #: C5: the conventional significance level of the KS test (a choice)
 C5_ALPHA = 0.01
+#: C7: a sup-norm change may exceed gamma times the previous one by this float64 slack (a choice)
+C7_NOISE = 1e-9
 #: C8: a ratio above gamma by more than float64 noise (measured: iterates agree to 1e-12) fails; the
 #: counterexample "diverges" past |w| = 100 from w = 1 and the averager "converges" below 1e-3 (choices)
 C8_NOISE, C8_DIVERGED, C8_CONVERGED = 1e-9, 100.0, 1e-3
 #: C12: float64 noise floors of a row sum (1e-9) and of a prediction in mph (1e-6), both measured
 C12_SUM, C12_PREDICTION = 1e-9, 1e-6
-#: C14: DeepTraffic's published medians (EXT) and the spec's tolerance
+#: C14: DeepTraffic's published medians (EXT) and the spec's tolerance (sec. 3.4, "51.6 ± 1.5 mph")
 C14_NOOP, C14_DECELERATE, C14_WITHIN = 51.57, 44.46, 1.5
 #: C15: the README's "about 66-67 mph" read as 63-70 (a choice) and its ceiling (EXT)
 C15_BAND, C15_CEILING = (63.0, 70.0), 76.5
@@ -129,6 +132,12 @@ def c7_verdict(m: tuple[dict[str, bool], float, float]) -> Verdict:
     return Verdict.CONFIRMED if m[1] >= m[2] else Verdict.PARTLY
 
 
+def c7_geometric(sup_diff: np.ndarray, gamma: float) -> bool:
+    """Whether FQI's sup-norm changes ``||Q_t - Q_{t-1}||`` shrink at rate ``gamma`` (up to ``C7_NOISE``)."""
+    sup_diff = np.asarray(sup_diff, dtype=float)
+    return bool(np.all(sup_diff[1:] <= gamma * sup_diff[:-1] + C7_NOISE))
+
+
 def c8_verdict(m: tuple[float, float, float, float]) -> bool:
     """(worst averager gap ratio, least-squares |w|, averager |V|, gamma)."""
     return m[0] <= m[3] + C8_NOISE and m[1] > C8_DIVERGED and m[2] < C8_CONVERGED
@@ -160,6 +169,42 @@ def c16_verdict(m) -> Verdict:
     if min(m.agreement_untied.values()) == 1.0:
         return Verdict.CONFIRMED
     return Verdict.PARTLY if m.agreement_untied["kd-tree"] == 1.0 else Verdict.REFUTED
+
+
+_FIXED_KERNELS = " and ".join(f for f, fixed in CONVERGENT.items() if fixed)
+
+#: What counts as agreement for each judged claim, and where it comes from; written from the thresholds
+#: above, so that the ledger's words and its predicates cannot disagree. (C9-C11 are Part I's rows.)
+TOLERANCES: dict[str, str] = {
+    "C1": f"FQI at least {C1_MARGIN_MPH:g} mph above do-nothing (the spec's pass criterion, sec. 7, REC: a "
+    "choice) and above the random policy, with no margin",
+    "C2": "FQI's mean at least DQN's, no margin (a choice), at each batch size: at every size confirmed, at "
+    "some partly, at none refuted",
+    "C3": f"DQN's mean speed over its first fifth of episodes within {C3_WITHIN_MPH:g} mph of the random "
+    'policy\'s, either side: a choice for "nearly random" (REC)',
+    "C4": "E's mean above R's, no margin (a choice), at the best and at the last iterate: at both "
+    "confirmed, at one partly",
+    "C5": f"E's mean reward above R's and two-sample KS p < {C5_ALPHA:g}: the spec's test (sec. 7), a "
+    "conventional significance level (a choice)",
+    "C6": "every iterate within B_r/(1-gamma) and the (1-gamma^n) bounds, up to a relative slack of "
+    f"{BOUND_TOLERANCE:g} for float64 rounding (a choice); extra-trees and every tree family",
+    "C7": f"{_FIXED_KERNELS}: each sup-norm change at most gamma times the previous, plus {C7_NOISE:g} "
+    "of float64 slack (a choice); extra-trees' mean speed at least totally randomized trees', no margin "
+    "(a choice), else partly",
+    "C8": f"averager: every gap ratio at most gamma + {C8_NOISE:g} (float64 noise; its iterates agree to "
+    f"1e-12, measured); two-state example from w = 1: least squares |w| > {C8_DIVERGED:g} "
+    f'("diverges") and averager |V| < {C8_CONVERGED:g} ("converges"), both a choice',
+    "C12": f"max |row sum - 1| <= {C12_SUM:g} and max |K y - prediction| <= {C12_PREDICTION:g} mph: "
+    "float64 noise floors (measured)",
+    "C13": "none: the thesis's X and Y are missing from the source (spec sec. 0 and 7) and the direction "
+    "of the comparison is unknown, so there is nothing to compare with",
+    "C14": f"within {C14_WITHIN:g} mph of each published median ({C14_NOOP:g} / {C14_DECELERATE:g} mph, "
+    "EXT): the spec's choice (sec. 3.4); accelerate identical to do-nothing, run by run (exact)",
+    "C15": f"DT-DQN within {C15_BAND[0]:g}-{C15_BAND[1]:g} mph, a choice reading the README's \"about "
+    f'66-67 mph", else partly; no policy above the {C15_CEILING:g} mph ceiling (EXT), no margin',
+    "C16": f"rewards equal up to {C16_GAP:g} (float64 noise, a choice) and greedy actions identical "
+    "wherever the best action is untied: for every family confirmed, for the kd-tree alone partly",
+}
 
 
 def claims(profile: str | None = None) -> list[ClaimRecord]:
@@ -202,15 +247,13 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     ks = scipy_stats.ks_2samp(fqi.rewards_egreedy, fqi.rewards_random)
     identity = reward_identity(profile)
     background_records = {r.id.split("/")[-1]: r for r in background_ledger.claims(profile)}
-    geometric = {
-        f: bool(np.all(trees[f].sup_diff[1:] <= fqi.config.gamma * trees[f].sup_diff[:-1] + 1e-9))
-        for f in TREE_FAMILIES
-    }
+    geometric = {f: c7_geometric(trees[f].sup_diff, fqi.config.gamma) for f in TREE_FAMILIES}
     records = [
         judge(
             id="C1",
+            tolerance=TOLERANCES["C1"],
             statement="FQI with extra-trees learns a good policy from a fixed batch of random "
-            "samples: its greedy policy beats do-nothing by 5 mph or more (criterion REC)",
+            f"samples: its greedy policy beats do-nothing by {C1_MARGIN_MPH:g} mph or more (criterion REC)",
             source="thesis 002 abstract, ch. 1",
             thesis_value=None,
             measured=(float(r_best.mean()), float(noop.mean()), float(random_.mean())),
@@ -222,6 +265,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C2",
+            tolerance=TOLERANCES["C2"],
             statement="Batch RL needs less experience than online RL: at equal numbers of transitions "
             "FQI drives at least as fast as DQN",
             source="thesis 002 ch. 1",
@@ -233,8 +277,9 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C3",
+            tolerance=TOLERANCES["C3"],
             statement="Early online learning is nearly random: during the first fifth of its training, "
-            "DQN drives within 3 mph of the random policy",
+            f"DQN drives within {C3_WITHIN_MPH:g} mph of the random policy",
             source="thesis 002 ch. 1",
             measured=(float(early.mean()), float(random_.mean()), float(dqn.curves[:, 0].mean())),
             predicate=c3_verdict,
@@ -245,6 +290,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C4",
+            tolerance=TOLERANCES["C4"],
             statement="FQI on batch E (epsilon-greedy around the recovered policy) reaches a higher "
             "mean speed than FQI on batch R (inferred from Fig 5.5)",
             source="thesis 002 Fig 5.5",
@@ -262,8 +308,9 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C5",
-            statement="Batch E's reward distribution lies to the right of batch R's (KS p < 0.01, "
-            "higher mean)",
+            tolerance=TOLERANCES["C5"],
+            statement="Batch E's reward distribution lies to the right of batch R's "
+            f"(KS p < {C5_ALPHA:g}, higher mean)",
             source="thesis 002 Fig 5.6",
             measured=(float(fqi.rewards_egreedy.mean()), float(fqi.rewards_random.mean()), float(ks.pvalue)),
             predicate=c5_verdict,
@@ -271,6 +318,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C6",
+            tolerance=TOLERANCES["C6"],
             statement="Every FQI iterate with extra-trees stays within the bound of eq. 3.5, "
             "B_r/(1-gamma), and its sharper (1-gamma^n) form",
             source="thesis 002 eq. 3.5",
@@ -288,6 +336,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C7",
+            tolerance=TOLERANCES["C7"],
             statement="With a fixed kernel (kd-tree, frozen totally randomized trees) the FQI iterates "
             "converge geometrically (rate gamma); extra-trees are not guaranteed to, yet reach a policy at "
             "least as good as totally randomized trees",
@@ -306,6 +355,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C8",
+            tolerance=TOLERANCES["C8"],
             statement="FVI with a max-norm nonexpansion (an averager) converges at rate gamma; "
             "least squares diverges on the two-state counterexample",
             source="thesis 002 Theorem 3; Gordon 1995",
@@ -325,6 +375,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         *[replace(background_records[c], id=c) for c in ("C9", "C10", "C11")],
         judge(
             id="C12",
+            tolerance=TOLERANCES["C12"],
             statement="Tree and ensemble kernels (eq. 3.3-3.4) sum to 1 at every query point, and "
             "their weights reproduce the regressor's predictions (eq. 3.2)",
             source="thesis 002 eq. 3.2-3.4",
@@ -344,6 +395,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "thesis's X and Y are missing from the source",
             "thesis 002 sec. 5.2",
             "n/a (missing from source)",
+            TOLERANCES["C13"],
             "not testable: the thesis's two numbers are missing from the source, so there is nothing to "
             f"compare with; ours: FQI (E) {e_best.mean():.1f} mph, DT-DQN "
             f"{dqn.final_runs_mph.mean():.1f} mph",
@@ -351,10 +403,11 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C14",
+            tolerance=TOLERANCES["C14"],
             statement="The simulator reproduces the game: do-nothing median about 51.6 mph, "
-            "always-decelerate about 44.5 (both within 1.5), accelerate = do-nothing",
+            f"always-decelerate about 44.5 (both within {C14_WITHIN:g}), accelerate = do-nothing",
             source="DeepTraffic (EXT), spec sec. 3.2",
-            thesis_value="51.57 / 44.46 mph (EXT)",
+            thesis_value=f"{C14_NOOP:g} / {C14_DECELERATE:g} mph (EXT)",
             measured=(
                 float(np.median(noop)),
                 float(np.median(base["decelerate"])),
@@ -365,7 +418,9 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C15",
-            statement="A trained small DQN reaches about 66-67 mph, and nothing exceeds about 76.5 mph",
+            tolerance=TOLERANCES["C15"],
+            statement="A trained small DQN reaches about 66-67 mph, and nothing exceeds about "
+            f"{C15_CEILING:g} mph",
             source="DeepTraffic README (EXT)",
             thesis_value="≈ 66.8 mph; ceiling ≈ 76.5 (EXT)",
             measured=(
@@ -377,6 +432,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C16",
+            tolerance=TOLERANCES["C16"],
             statement="The game's reward is 0.075 mph - 3, and FQI's greedy policies trained on it "
             "and on mph coincide (same seeds)",
             source="DeepTraffic (EXT), spec sec. 3.2",

@@ -106,6 +106,11 @@ FIGURES: tuple[Declared, ...] = (
     ),
 )
 
+#: The Part's title in the book, and the claims the results overview (book/overview.md) lists
+#: for it: the ones a reader of the thesis would ask about first.
+TITLE = "Part II: map-less navigation with DDPG (thesis 001)"
+HEADLINE_CLAIMS: tuple[str, ...] = ("C2", "C2b", "C3", "C11", "C12")
+
 #: The notebook that shows this Part's claims ledger (:mod:`thesis_lib.navigation.ledger`).
 LEDGER_NOTEBOOK = "notebooks/navigation/conclusions.md"
 

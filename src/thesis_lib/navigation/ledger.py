@@ -63,9 +63,20 @@ def precompute(profile: str | None = None) -> int:
 
 NOTEBOOK_CLAIMS = "notebooks/navigation/conclusions.md"
 MISSING = "n/a (missing from source)"
-#: the success rate on E0 that the ledger calls "learned map-less navigation" (REC: the thesis
-#: reports no rate).
-LEARNED = 0.5
+
+#: float rounding allowed where a measured rate meets a threshold (rates are means of ratios of counts,
+#: so a rate exactly at a threshold can land a few ulps below it)
+ROUNDING = 1e-9
+
+
+def _at_least(value: float, threshold: float) -> bool:
+    """``value >= threshold`` up to :data:`ROUNDING` (False for NaN)."""
+    return bool(value >= threshold - ROUNDING)
+
+
+def _relative_verdict(better: int, of: int) -> Verdict:
+    """Confirmed when all ``of`` comparisons go the claim's way, refuted when none does, else partly."""
+    return Verdict.CONFIRMED if better == of else Verdict.PARTLY if better else Verdict.REFUTED
 
 
 def _mean(values) -> float:
@@ -77,17 +88,60 @@ def _success(evals: list[Evaluation]) -> float:
     return _mean([e.success for e in evals])
 
 
-def learned_verdict(m: tuple[float, float, float]) -> Verdict:
-    """E0 success >= 0.5: confirmed; the evaluation goal rate rose by 0.1 or more while training:
-    partly (learning, not yet navigation, within the budget); otherwise refuted within the budget."""
-    success, first, last = m
-    if success >= LEARNED:
-        return Verdict.CONFIRMED
-    return Verdict.PARTLY if last - first >= 0.1 else Verdict.REFUTED
+#: the wording shared by the rows that compare two settings without a margin
+NO_MARGIN = "no margin: any difference in the claimed direction counts (a choice)"
 
+# C1 (sec. 5.2.4-5.2.5) ------------------------------------------------------------------------------
+
+#: actor / critic totals (trainable + BN moving statistics) under the spec's reading of Figs 5.3-5.4
+C1_TOTALS = (1_386_798, 1_492_369)
+C1_TOLERANCE = (
+    f"exact: the totals must equal {C1_TOTALS[0]:,} / {C1_TOTALS[1]:,} (integer counts, so no margin; the "
+    "spec's count, the thesis's table being missing), and every main run's last critic loss must be finite"
+)
+
+
+def c1_verdict(m: tuple[tuple[int, int], bool]) -> bool:
+    """C1 from ((actor total, critic total), all critic losses finite): both totals exact, and finite."""
+    counts, finite = m
+    return tuple(counts) == C1_TOTALS and bool(finite)
+
+
+# C2, C3 (ch. 1; sec. 5.2.1) -------------------------------------------------------------------------
+
+#: the success rate on E0 that the ledger calls "learned map-less navigation" (REC: the thesis
+#: reports no rate).
+LEARNED = 0.5
+#: the rise of the evaluation goal rate during training that the ledger calls "learning" (REC)
+LEARNING_RISE = 0.1
+
+
+def learned_tolerance(agent: str) -> str:
+    """C2 / C3's tolerance for ``agent`` (both thresholds are choices: the thesis prints no rate)."""
+    return (
+        f"the {agent}'s E0 success (mean over seeds) >= {LEARNED:.0%}: a choice, the thesis prints no rate; "
+        f"partly where the evaluation goal rate rose by {LEARNING_RISE * 100:.0f} points or more from the "
+        "first evaluation to the last (a choice): learning, not yet navigation, within the budget"
+    )
+
+
+def learned_verdict(m: tuple[float, float, float]) -> Verdict:
+    """C2 / C3 from (E0 success, first and last evaluation goal rate): E0 success >= :data:`LEARNED`:
+    confirmed; a rise of :data:`LEARNING_RISE` or more: partly; otherwise refuted within the budget."""
+    success, first, last = m
+    if _at_least(success, LEARNED):
+        return Verdict.CONFIRMED
+    return Verdict.PARTLY if _at_least(last - first, LEARNING_RISE) else Verdict.REFUTED
+
+
+# C2b (ch. 1, this book's ladder) --------------------------------------------------------------------
 
 #: issue 19's target for the working agent: pooled E0 goal rate, and the lower end of its 95% interval
 WORKING_GOAL, WORKING_LOW = 0.8, 0.7
+C2B_TOLERANCE = (
+    f"pooled E0 goal rate >= {WORKING_GOAL:.0%} with the 95% Wilson lower bound >= {WORKING_LOW:.0%}: a "
+    f"choice (issue 19's target); partly where the pooled rate reaches C2's {LEARNED:.0%}"
+)
 
 
 def working_e0(ladder) -> tuple:
@@ -101,20 +155,168 @@ def working_e0(ladder) -> tuple:
 
 
 def working_verdict(m: tuple) -> Verdict:
-    """Confirmed at issue 19's target (rate and lower bound); partly where the pooled rate reaches
+    """C2b: confirmed at issue 19's target (rate and lower bound); partly where the pooled rate reaches
     the ledger's "learned" criterion; else refuted within the budget."""
-    if m[0] >= WORKING_GOAL and m[1] >= WORKING_LOW:
+    if _at_least(m[0], WORKING_GOAL) and _at_least(m[1], WORKING_LOW):
         return Verdict.CONFIRMED
-    return Verdict.PARTLY if m[0] >= LEARNED else Verdict.REFUTED
+    return Verdict.PARTLY if _at_least(m[0], LEARNED) else Verdict.REFUTED
+
+
+# C4 (sec. 5.2.1, Table 5.1) -------------------------------------------------------------------------
+
+C4_TOLERANCE = (
+    f"{NO_MARGIN}: Table 5.1's template (mu_v = 0.5) has a smaller share of early steps below "
+    f"{ab.SLOW} m/s than mu_v = 0, and no more early time-outs (means over the early-exploration seeds); one "
+    "of the two: partly"
+)
+
+
+def c4_verdict(m: tuple[float, float, float, float, float]) -> Verdict:
+    """C4 from (slow share template, mu_v = 0, time-outs template, mu_v = 0, slow share true OU)."""
+    return _relative_verdict(int(m[0] < m[1]) + int(m[2] <= m[3]), 2)
+
+
+# C5 (sec. 5.2.1, eq. 5.2) ---------------------------------------------------------------------------
+
+#: epsilon at the last episode below which the noise counts as "about 0" (REC)
+EPSILON_END = 0.05
+C5_TOLERANCE = (
+    f"epsilon at the last episode < {EPSILON_END} (mean over seeds): a choice for the thesis's 'about 0'; "
+    "partly where only the mean |a - mu(s)| fell from the first episode to the last"
+)
+
+
+def c5_verdict(m: tuple[float, float, float]) -> Verdict:
+    """C5 from (last epsilon, mean |noise| at the first episode, at the last)."""
+    if m[0] < EPSILON_END:
+        return Verdict.CONFIRMED
+    return Verdict.PARTLY if m[2] < m[1] else Verdict.REFUTED
+
+
+# C6 (sec. 5.2.1) ------------------------------------------------------------------------------------
+
+#: the share of its own E0 success that the 1/d agent must keep in the bigger worlds E4 (REC)
+C6_KEEP = 0.5
+C6_TOLERANCE = (
+    f"{NO_MARGIN}: 1/d succeeds more often than raw d on E4 (mean of 40 and 60 m); and 1/d keeps >= "
+    f"{C6_KEEP:.0%} of its own E0 success there (a choice; an E0 success of 0 fails it); one of the two: "
+    "partly"
+)
+
+
+def c6_verdict(m: tuple[float, float, float]) -> Verdict:
+    """C6 from (E4 success with 1/d, with raw d, E0 success with 1/d)."""
+    kept = m[2] > 0 and _at_least(m[0], C6_KEEP * m[2])
+    return _relative_verdict(int(m[0] > m[1]) + int(kept), 2)
+
+
+# C7 (sec. 5.2.2) ------------------------------------------------------------------------------------
+
+C7_TOLERANCE = (
+    f"{NO_MARGIN}: the eq. 5.3 agent's path ratio (goals only) no longer and its mean clearance no smaller "
+    "than the no-shaping agent's; one of the two: partly; not testable where either agent reached no goal "
+    "(no path ratio)"
+)
+
+
+def c7_verdict(m: tuple[float, float, float, float]) -> Verdict:
+    """C7 from (path ratio, clearance) of the eq. 5.3 agent, then of the no-shaping agent."""
+    if not (np.isfinite(m[0]) and np.isfinite(m[2])):
+        return Verdict.NOT_TESTABLE
+    return _relative_verdict(int(m[0] <= m[2]) + int(m[1] >= m[3]), 2)
+
+
+# C8 (sec. 5.2.2, a consequence) ---------------------------------------------------------------------
+
+C8_TOLERANCE = (
+    f"{NO_MARGIN}: under the product -d n^2 a lower mean clearance and a higher collision rate on E0 than "
+    "under the ratio -d/n^2; one of the two: partly"
+)
+
+
+def c8_verdict(m: tuple[float, float, float, float]) -> Verdict:
+    """C8 from (clearance product, ratio, collisions product, ratio)."""
+    return _relative_verdict(int(m[0] < m[1]) + int(m[2] > m[3]), 2)
+
+
+# C9 (sec. 5.2.3) ------------------------------------------------------------------------------------
+
+C9_TOLERANCE = (
+    f"{NO_MARGIN}: the sensor-rule agent has a higher median minimum clearance on E0 and a lower E1 "
+    "contact rate than the contact-terminated agent; one of the two: partly"
+)
+
+
+def c9_verdict(m: tuple[float, float, float, float]) -> Verdict:
+    """C9 from (median minimum clearance sensor rule, contact rule, E1 contacts sensor rule, contact)."""
+    return _relative_verdict(int(m[0] > m[1]) + int(m[2] < m[3]), 2)
+
+
+# C10 (sec. 5.2.3, geometry) -------------------------------------------------------------------------
+
+C10_TOLERANCE = (
+    f"{NO_MARGIN}: an unsensed-contact rate above 0 on E0 and E1 with either sensor, and a higher one for "
+    "the depth camera than the laser; one of the two: partly"
+)
+
+
+def c10_verdict(m: tuple[float, float]) -> Verdict:
+    """C10 from the (laser, depth) shares of episodes with an unsensed contact."""
+    return _relative_verdict(int(max(m) > 0) + int(m[1] > m[0]), 2)
+
+
+# C11 (sec. 5.1, the 3-D stage) ----------------------------------------------------------------------
+
+#: the share of the E0 success that E3 must keep: confirmed, partly (REC)
+C11_KEEP, C11_PARTLY = 0.8, 0.5
+C11_TOLERANCE = (
+    f"E3 success >= {C11_KEEP:.0%} of the E0 success (laser and depth, mean): a choice, the thesis prints "
+    f"no rate; partly at >= {C11_PARTLY:.0%}; not testable where the E0 success is 0"
+)
+
+
+def c11_verdict(m: tuple[float, float, float, float]) -> Verdict:
+    """C11 from the (E0, E1, E2, E3) success rates; only E0 and E3 decide."""
+    if m[0] == 0:
+        return Verdict.NOT_TESTABLE
+    if _at_least(m[3], C11_KEEP * m[0]):
+        return Verdict.CONFIRMED
+    return Verdict.PARTLY if _at_least(m[3], C11_PARTLY * m[0]) else Verdict.REFUTED
+
+
+# C12 (ch. 1, TensorRT) ------------------------------------------------------------------------------
+
+#: ONNX parity also passes within this multiple of the float32 rounding of the torch actor itself
+C12_FLOOR_MULTIPLE = 2
+#: the largest change of the E0 success rate under fp16 weights and activations (REC)
+C12_FP16_CHANGE = 0.05
+#: the p99 latency of every engine, as a share of the control period (REC, for "far below")
+C12_LATENCY_SHARE = 0.1
+
+
+def _sci(x: float) -> str:
+    """``1e-5``-style: one significant digit, no zero-padded exponent."""
+    mantissa, exponent = f"{x:.0e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def c12_tolerance(m: dict) -> str:
+    """C12's tolerance, with the parity target and control period of the measurement ``m``."""
+    return (
+        f"max |torch - ONNX| < {_sci(m['parity_target'])} (the spec's target) or <= {C12_FLOOR_MULTIPLE} x "
+        "the float32 rounding of the torch actor itself (a noise floor measured in the book); fp16 changes "
+        f"the E0 success by <= {C12_FP16_CHANGE * 100:.0f} points (a choice); every engine's p99 latency <= "
+        f"{C12_LATENCY_SHARE:.0%} of the {m['control_period_ms']:.0f} ms control period (a choice for "
+        "'far below'); some of the three: partly"
+    )
 
 
 def c12_verdict(m: dict) -> Verdict:
-    """C12: parity below 1e-5 or within twice the float32 rounding of the actor itself; fp16 weights
-    and activations change the E0 success rate by 5 points at most; the p99 latency of every engine
-    a tenth of the 200 ms control period or less. All three: confirmed; some: partly."""
-    parity = m["parity_max"] < m["parity_target"] or m["parity_max"] <= 2 * m["noise_floor"]
-    fp16 = abs(m["success_change_fp16"]) <= 0.05
-    latency = m["p99_max_ms"] <= 0.1 * m["control_period_ms"]
+    """C12: parity, fp16 success change and p99 latency within :func:`c12_tolerance`. All three:
+    confirmed; some: partly."""
+    parity = m["parity_max"] < m["parity_target"] or m["parity_max"] <= C12_FLOOR_MULTIPLE * m["noise_floor"]
+    fp16 = _at_least(C12_FP16_CHANGE, abs(m["success_change_fp16"]))
+    latency = _at_least(C12_LATENCY_SHARE * m["control_period_ms"], m["p99_max_ms"])
     return _relative_verdict(int(parity) + int(fp16) + int(latency), 3)
 
 
@@ -128,20 +330,16 @@ def c12_text(m: dict) -> str:
     )
 
 
-def c14_verdict(m: tuple[float, float, float, float]) -> Verdict:
-    """C14 from (DDPG success, DQN success, DDPG path ratio, DQN path ratio): continuous control is
-    borne out by as many goals as the discrete agent, and by paths no longer than its where both
-    reach goals (a path ratio of an agent with no goal does not count)."""
-    success = int(m[0] >= m[1])
-    if not (np.isfinite(m[2]) and np.isfinite(m[3])):
-        return (
-            Verdict.NOT_TESTABLE
-            if m[0] == m[1] == 0
-            else Verdict.CONFIRMED
-            if m[0] > m[1]
-            else Verdict.REFUTED
-        )
-    return _relative_verdict(success + int(m[2] <= m[3]), 2)
+# C13, C15 (sec. 5.2.3; sec. 4.1, 5.2.4) ------------------------------------------------------------
+
+
+def separated_tolerance(a: str, b: str) -> str:
+    """The tolerance of a claim that setting ``a`` succeeds more often than ``b``."""
+    return (
+        f"E0 goal rates of {a} and {b} decided only by disjoint 95% intervals (Wilson over the episodes of "
+        "one seed, bootstrap over several: the noise floor of these runs); overlapping intervals: not "
+        "testable"
+    )
 
 
 def success_interval(evals: list[Evaluation]) -> tuple[float, float, float]:
@@ -171,8 +369,48 @@ def separated_text(m: tuple[tuple[float, float, float], ...]) -> str:
     return f"{rates}; the 95% intervals {tell}"
 
 
-def _relative_verdict(better: int, of: int) -> Verdict:
-    return Verdict.CONFIRMED if better == of else Verdict.PARTLY if better else Verdict.REFUTED
+# C14 (ch. 1) ----------------------------------------------------------------------------------------
+
+C14_TOLERANCE = (
+    f"{NO_MARGIN}: DDPG's E0 success >= the 5 x 3 DQN's, and its path ratio (goals only) no longer; one of "
+    "the two: partly; where an agent has no path ratio (no goal), success alone: more goals confirm, "
+    "fewer or as many refute, no goal for either: not testable"
+)
+
+
+def c14_verdict(m: tuple[float, float, float, float]) -> Verdict:
+    """C14 from (DDPG success, DQN success, DDPG path ratio, DQN path ratio): continuous control is
+    borne out by as many goals as the discrete agent, and by paths no longer than its where both
+    reach goals (a path ratio of an agent with no goal does not count)."""
+    success = int(m[0] >= m[1])
+    if not (np.isfinite(m[2]) and np.isfinite(m[3])):
+        return (
+            Verdict.NOT_TESTABLE
+            if m[0] == m[1] == 0
+            else Verdict.CONFIRMED
+            if m[0] > m[1]
+            else Verdict.REFUTED
+        )
+    return _relative_verdict(success + int(m[2] <= m[3]), 2)
+
+
+# not run under a profile ----------------------------------------------------------------------------
+
+
+def not_run_record(names: tuple[str, ...], profile: str, **kwargs) -> ClaimRecord:
+    """The not-testable row of a claim whose ablations ``names`` the ``profile`` does not run; its
+    tolerance says why, and what would decide the claim where they run (``kwargs["tolerance"]``)."""
+    ablations = ", ".join(names)
+    return ClaimRecord(
+        kwargs["id"],
+        kwargs["statement"],
+        kwargs["source"],
+        kwargs.get("thesis_value"),
+        f"not testable under the {profile} profile, which does not run the ablation ({ablations}): it runs "
+        f"where the profile sets all_ablations (THESIS_PROFILE=thesis); there: {kwargs['tolerance']}",
+        f"not run under the {profile} profile",
+        Verdict.NOT_TESTABLE,
+    )
 
 
 def claims(profile: str | None = None) -> list[ClaimRecord]:
@@ -235,28 +473,25 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                     f"{fmt(m)}; {', '.join(stored)}: from the stored run {ab.STORED_ABLATIONS}"
                 )
             return judge(**{**kwargs, "measured": kwargs["measured"]()})
-        return ClaimRecord(
-            kwargs["id"],
-            kwargs["statement"],
-            kwargs["source"],
-            kwargs.get("thesis_value"),
-            f"not run under the {profile} profile: the ablation ({', '.join(names)}) runs where "
-            "the profile sets all_ablations (THESIS_PROFILE=thesis)",
-            Verdict.NOT_TESTABLE,
-        )
+        return not_run_record(names, profile, **kwargs)
 
-    seeds_note = f" ({n_ablation} seed per ablation; a single seed cannot separate the settings from chance)"
+    seeds_note = (
+        f" ({n_ablation} seed per ablation; a single seed cannot separate the settings from chance)"
+        if n_ablation == 1
+        else f" ({n_ablation} seeds per ablation)"
+    )
 
     records = [
         judge(
             id="C1",
             statement="The actor and critic of Figs 5.3-5.4 (5 x 512 laser blocks, 512 + 100 branches, "
             "BN + ReLU, concatenation, sigmoid/tanh heads) form a trainable DDPG agent; Keras-style totals "
-            "1,386,798 / 1,492,369 under the spec's reading",
+            f"{C1_TOTALS[0]:,} / {C1_TOTALS[1]:,} under the spec's reading",
             source="thesis 001 sec. 5.2.4-5.2.5",
             thesis_value=MISSING,
             measured=(counts, finite),
-            predicate=lambda m: m[0] == (1_386_798, 1_492_369) and m[1],
+            predicate=c1_verdict,
+            tolerance=C1_TOLERANCE,
             fmt=lambda m: (
                 f"full-width totals {m[0][0]:,} / {m[0][1]:,}; the book-profile runs train with "
                 f"finite critic losses: {m[1]}"
@@ -270,6 +505,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             thesis_value=MISSING,
             measured=learned("laser"),
             predicate=learned_verdict,
+            tolerance=learned_tolerance("thesis-literal laser agent"),
             fmt=lambda m: (
                 f"thesis-literal laser agent: E0 success {m[0]:.0%} (mean of {n_seeds} seeds); evaluation "
                 f"goal rate {m[1]:.0%} at the start of training, {m[2]:.0%} at the end"
@@ -285,6 +521,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             thesis_value=MISSING,
             measured=working_e0(steps_ladder),
             predicate=working_verdict,
+            tolerance=C2B_TOLERANCE,
             fmt=lambda m: (
                 f"working agent (laser, {m[3]} seeds, pooled over {m[4]} episodes): E0 goal {m[0]:.0%} "
                 f"(95% {m[1]:.0%} to {m[2]:.0%}), collision {m[5]:.0%}; the reactive controller on the "
@@ -299,6 +536,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             thesis_value=MISSING,
             measured=learned("depth"),
             predicate=learned_verdict,
+            tolerance=learned_tolerance("depth agent"),
             fmt=lambda m: (
                 f"depth E0 success {m[0]:.0%} (laser {learned('laser')[0]:.0%}); evaluation goal rate "
                 f"{m[1]:.0%} -> {m[2]:.0%}"
@@ -317,7 +555,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 timeouts(mu0),
                 slow("true OU, µ_v = 0.5"),
             ),
-            predicate=lambda m: _relative_verdict(int(m[0] < m[1]) + int(m[2] <= m[3]), 2),
+            predicate=c4_verdict,
+            tolerance=C4_TOLERANCE,
             fmt=lambda m: (
                 f"steps below 0.05: {m[0]:.1%} (Table 5.1) vs {m[1]:.1%} (mu_v = 0), true OU "
                 f"{m[4]:.1%}; early time-outs {m[2]:.0%} vs {m[3]:.0%}"
@@ -326,7 +565,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         judge(
             id="C5",
             statement="Decaying epsilon (0.995 per episode) moves training from exploration to "
-            "exploitation: the noise is about 0 at the end (criterion REC: epsilon < 0.05)",
+            f"exploitation: the noise is about 0 at the end (criterion REC: epsilon < {EPSILON_END})",
             source="thesis 001 sec. 5.2.1, eq. 5.2",
             thesis_value=None,
             measured=(
@@ -334,9 +573,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 float(np.mean(curves["laser"].values["mean_abs_noise"][:, 0])),
                 float(np.mean(curves["laser"].values["mean_abs_noise"][:, -1])),
             ),
-            predicate=lambda m: (
-                Verdict.CONFIRMED if m[0] < 0.05 else Verdict.PARTLY if m[2] < m[1] else Verdict.REFUTED
-            ),
+            predicate=c5_verdict,
+            tolerance=C5_TOLERANCE,
             fmt=lambda m: (
                 f"epsilon at the last episodes {m[0]:.2f}; mean |a - mu(s)| {m[1]:.2f} -> {m[2]:.2f}"
             ),
@@ -348,7 +586,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             source="thesis 001 sec. 5.2.1",
             thesis_value=None,
             measured=(e4["baseline"], e4["raw distance"], e0("baseline", lambda e: e.success)),
-            predicate=lambda m: _relative_verdict(int(m[0] > m[1]) + int(m[0] >= 0.5 * m[2] > 0), 2),
+            predicate=c6_verdict,
+            tolerance=C6_TOLERANCE,
             fmt=lambda m: (
                 f"E4 success (mean of 40 and 60 m) 1/d {m[0]:.0%} vs raw d {m[1]:.0%}; 1/d on E0 "
                 f"{m[2]:.0%}" + seeds_note
@@ -366,11 +605,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 for n in ("baseline", "no shaping")
                 for stat in (lambda e: e.mean_path_ratio, lambda e: np.mean(e.mean_clearance))
             ),
-            predicate=lambda m: (
-                Verdict.NOT_TESTABLE
-                if not (np.isfinite(m[0]) and np.isfinite(m[2]))
-                else _relative_verdict(int(m[0] <= m[2]) + int(m[1] >= m[3]), 2)
-            ),
+            predicate=c7_verdict,
+            tolerance=C7_TOLERANCE,
             fmt=lambda m: (
                 f"path ratio {m[0]:.2f} vs {m[2]:.2f} (no shaping); mean clearance {m[1]:.2f} m vs "
                 f"{m[3]:.2f} m" + seeds_note
@@ -388,7 +624,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 e0("product reward", lambda e: e.rate("collision")),
                 e0("baseline", lambda e: e.rate("collision")),
             ),
-            predicate=lambda m: _relative_verdict(int(m[0] < m[1]) + int(m[2] > m[3]), 2),
+            predicate=c8_verdict,
+            tolerance=C8_TOLERANCE,
             fmt=lambda m: (
                 f"mean clearance {m[0]:.2f} m (product) vs {m[1]:.2f} m (ratio); collisions "
                 f"{m[2]:.0%} vs {m[3]:.0%}" + seeds_note
@@ -407,7 +644,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 contact_e1("baseline"),
                 contact_e1("contact termination"),
             ),
-            predicate=lambda m: _relative_verdict(int(m[0] > m[1]) + int(m[2] < m[3]), 2),
+            predicate=c9_verdict,
+            tolerance=C9_TOLERANCE,
             fmt=lambda m: (
                 f"median minimum clearance on E0 {m[0]:.2f} m (sensor rule) vs {m[1]:.2f} m "
                 f"(contact); E1 contact rate {m[2]:.0%} vs {m[3]:.0%}" + seeds_note
@@ -420,7 +658,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             source="thesis 001 sec. 5.2.3 (geometry)",
             thesis_value=None,
             measured=(unsensed["laser"], unsensed["depth"]),
-            predicate=lambda m: _relative_verdict(int(max(m) > 0) + int(m[1] > m[0]), 2),
+            predicate=c10_verdict,
+            tolerance=C10_TOLERANCE,
             fmt=lambda m: (
                 f"episodes with an unsensed contact on E0 and E1: laser {m[0]:.1%}, depth {m[1]:.1%}"
             ),
@@ -428,19 +667,13 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         judge(
             id="C11",
             statement="A policy trained only in 2-D transfers without retraining to more precise "
-            "dynamics and sensing (E1-E3 against E0; criterion REC: E3 keeps >= 80% of the E0 success)",
+            f"dynamics and sensing (E1-E3 against E0; criterion REC: E3 keeps >= {C11_KEEP:.0%} of the E0 "
+            "success)",
             source="thesis 001 sec. 5.1 (3-D stage)",
             thesis_value=MISSING,
             measured=tuple(transfer[s] for s in ("E0", "E1", "E2", "E3")),
-            predicate=lambda m: (
-                Verdict.NOT_TESTABLE
-                if m[0] == 0
-                else Verdict.CONFIRMED
-                if m[3] >= 0.8 * m[0]
-                else Verdict.PARTLY
-                if m[3] >= 0.5 * m[0]
-                else Verdict.REFUTED
-            ),
+            predicate=c11_verdict,
+            tolerance=C11_TOLERANCE,
             fmt=lambda m: (
                 f"success (laser and depth, mean) E0 {m[0]:.0%}, E1 {m[1]:.0%}, E2 {m[2]:.0%}, E3 {m[3]:.0%}"
             ),
@@ -448,12 +681,14 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         judge(
             id="C12",
             statement="The trained network can be deployed with an optimised runtime: ONNX parity "
-            "< 1e-5 (or at float32 rounding), fp16 weights change E0 success by <= 5 points, p99 latency "
-            "far below the 200 ms control period",
+            f"< {_sci(c12['parity_target'])} (or at float32 rounding), fp16 weights change E0 success by "
+            f"<= {C12_FP16_CHANGE * 100:.0f} points, p99 latency far below the "
+            f"{c12['control_period_ms']:.0f} ms control period",
             source="thesis 001 ch. 1 (TensorRT)",
             thesis_value=None,
             measured=c12,
             predicate=c12_verdict,
+            tolerance=c12_tolerance(c12),
             fmt=c12_text,
         ),
         if_run(
@@ -468,6 +703,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 success_interval(abl.evals[("fixed layout", "E0")]),
             ),
             predicate=separated_verdict,
+            tolerance=separated_tolerance("random layouts", "one fixed layout"),
             fmt=lambda m: (
                 f"success on unseen E0 layouts, random layouts vs one fixed layout: {separated_text(m)}"
             ),
@@ -485,6 +721,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 _mean([r.e0.mean_path_ratio for r in discrete]),
             ),
             predicate=c14_verdict,
+            tolerance=C14_TOLERANCE,
             fmt=lambda m: (
                 f"E0 success DDPG {m[0]:.0%} vs DQN {m[1]:.0%}; path ratio (goals) {m[2]:.2f} vs "
                 f"{m[3]:.2f}" + seeds_note
@@ -501,6 +738,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 success_interval(abl.evals[("no normalisation", "E0")]),
             ),
             predicate=separated_verdict,
+            tolerance=separated_tolerance("batch normalisation", "no normalisation"),
             fmt=lambda m: f"E0 success with BN vs without: {separated_text(m)}",
         ),
     ]

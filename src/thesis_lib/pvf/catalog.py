@@ -230,6 +230,11 @@ FIGURES: tuple[Declared, ...] = (
     ),
 )
 
+#: The Part's title in the book, and the claims the results overview (book/overview.md) lists
+#: for it: the ones a reader of the thesis would ask about first.
+TITLE = "Part I: proto-value functions (thesis 000)"
+HEADLINE_CLAIMS: tuple[str, ...] = ("C1", "C5", "C9", "C12", "C15", "C18")
+
 #: The notebook that shows this Part's claims ledger (:mod:`thesis_lib.pvf.ledger`).
 LEDGER_NOTEBOOK = "notebooks/pvf/conclusions.md"
 

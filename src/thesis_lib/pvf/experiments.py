@@ -686,6 +686,15 @@ def chain_figure(profile: str | None = None, n: int = 50, k: int = 5) -> ChainFi
 
 NEAR_OPTIMAL = 0.9  # a final performance of at least 90% of the optimum counts as "near optimal"
 POOR = 0.5  # below half of the optimum counts as "poor"
+#: "Converges": at least this share of the seeds converge within LSPI's 16 iterations (a choice: the
+#: spec, sec. 7 note, asks for converged-or-not within 16, not for the thesis's iteration counts).
+CONVERGED_SHARE = 0.5
+#: C15's "2-cycle": at least this share of the seeds end in a cycle of period two (a choice)
+CYCLE_SHARE = 0.5
+#: C11's "very similar" and C17's "as poor as": mean final/optimum within 0.1 of each other (a choice)
+SIMILAR_RATIO = 0.1
+#: C16's "almost all": poor on at least 7 of the 9 targets of the block (a choice)
+ALMOST_ALL = 7
 
 
 @dataclass(frozen=True)
@@ -771,7 +780,7 @@ def _poor(o: Outcome) -> bool:
 
 def _converges(o: Outcome) -> bool:
     """Most seeds converged within LSPI's 16 iterations."""
-    return bool(o.converged.mean() >= 0.5)
+    return bool(o.converged.mean() >= CONVERGED_SHARE)
 
 
 Getter = Callable[[str, int], Outcome]
@@ -809,7 +818,7 @@ def claim_parts() -> dict[str, Callable[[Getter], tuple[bool, ...]]]:
             fin(g, "gamma-0.10") >= max(fin(g, i) for i in ("sa-0.50", "sa-0.25", "averaged-0.10")),
         ),
         "C10": lambda g: (_near(g("gamma-0.10-k3", 0)),),
-        "C11": lambda g: (abs(ratio(g, "gamma-0.10-directed") - ratio(g, "gamma-0.10")) <= 0.1,),
+        "C11": lambda g: (abs(ratio(g, "gamma-0.10-directed") - ratio(g, "gamma-0.10")) <= SIMILAR_RATIO,),
         "C12": lambda g: (_converges(g("goal-domain", 0)), _near(g("goal-domain", 0))),
         "C13": lambda g: (_converges(g("goal-domain", 1)), _near(g("goal-domain", 1))),
         "C14": lambda g: (
@@ -818,13 +827,13 @@ def claim_parts() -> dict[str, Callable[[Getter], tuple[bool, ...]]]:
         ),
         "C15": lambda g: (
             not _converges(g("goal-domain", 2)),
-            bool((g("goal-domain", 2).cycle == 2).mean() >= 0.5),
+            bool((g("goal-domain", 2).cycle == 2).mean() >= CYCLE_SHARE),
             _poor(g("goal-domain", 2)),
             ratio(g, "goal-domain", 2) < ratio(g, "goal-domain", 1),
         ),
-        "C16": lambda g: (bool((block_ratios(g, "goal-domain-1n") < POOR).sum() >= 7),),
+        "C16": lambda g: (bool((block_ratios(g, "goal-domain-1n") < POOR).sum() >= ALMOST_ALL),),
         "C17": lambda g: (
-            abs(ratio(g, "goal-policy-0.50") - ratio(g, "goal-domain", 2)) <= 0.1,
+            abs(ratio(g, "goal-policy-0.50") - ratio(g, "goal-domain", 2)) <= SIMILAR_RATIO,
             ratio(g, "goal-policy-0.30") > max(ratio(g, "goal-policy-0.50"), ratio(g, "goal-domain", 2)),
             ratio(g, "goal-policy-0.10") < ratio(g, "goal-policy-0.30"),
         ),

@@ -1,6 +1,9 @@
 """Part I's claims ledger (claims C1-C25 of the Part I spec), judged from the runs of
 :mod:`thesis_lib.pvf.experiments`, and :func:`precompute`, which starts every transfer run of the
 Part, two processes at a time.
+
+Every threshold a verdict uses is a named constant below, and each claim's declared tolerance
+(:data:`TOLERANCES`) is written from those constants, so the table's words and the code agree.
 """
 
 from __future__ import annotations
@@ -12,10 +15,16 @@ from thesis_lib.core.profiles import current_profile
 from thesis_lib.core.runner import warm_cache
 from thesis_lib.pvf.domain import three_rooms
 from thesis_lib.pvf.experiments import (
+    ALMOST_ALL,
     BASE,
     BLOCK_TARGETS,
     CLAIM_TEXT,
+    CONVERGED_SHARE,
+    CYCLE_SHARE,
     EXPERIMENTS,
+    NEAR_OPTIMAL,
+    POOR,
+    SIMILAR_RATIO,
     THESIS_BLOCK_RANGE,
     _converges,
     _rooms,
@@ -41,9 +50,97 @@ def precompute(profile: str | None = None) -> int:
     return warm_cache(calls, desc="Part I experiments")
 
 
+# --- thresholds ---------------------------------------------------------------------------------------
+
 #: C1's tolerance: the spec's (sec. 7, "Tolerance: ±0.005"), a choice for a metric the thesis uses but
 #: does not define (spec sec. 3.5); the thesis prints three decimals, whose rounding is ±0.0005.
 C1_TOLERANCE, PRINTED_PRECISION = 0.005, 0.0005
+#: C2: a wall is "visible" in V* when |ΔV*| across it is on average more than this many times the
+#: |ΔV*| between open neighbours (a choice; the thesis only looks at Fig. 6.2)
+C2_JUMP_FACTOR = 2
+#: C3: "flat" means the learned values spread less than half as much as V* (a choice)
+C3_FLAT = 0.5
+#: C22, C23, C25: identities of linear algebra, checked to float64 noise (measured far below these);
+#: C24: "nearly the same subspace" is a largest principal angle with sine below 0.1 (a choice)
+C22_TOLERANCE, C23_TOLERANCE, C25_TOLERANCE, C24_SINE = 1e-8, 1e-10, 1e-10, 0.1
+
+# --- declared tolerances --------------------------------------------------------------------------------
+
+
+def _sci(x: float) -> str:
+    return f"{x:.0e}".replace("e-0", "e-")
+
+
+#: LSPI's iteration budget, the thesis's 16 in every experiment (sec. 6.1; spec sec. 2.2)
+_MAX_ITER = max(e.lspi.max_iter for e in EXPERIMENTS.values())
+
+_SHARE = (
+    f"{CONVERGED_SHARE:.0%} of seeds converging within {_MAX_ITER} LSPI iterations (a choice; the thesis's "
+    "iteration counts are not compared, spec sec. 7 note)"
+)
+_CONVERGES = f"'converges' = at least {_SHARE}"
+_STUCK = f"'no convergence' = fewer than {_SHARE}"
+_NEAR = f"'near-optimal' = mean final/optimum ≥ {NEAR_OPTIMAL:g} (a choice)"
+_POOR_RULE = f"mean final/optimum < {POOR:g} (a choice)"
+_POOR = f"'poor' = {_POOR_RULE}"
+_ORDER = "orderings compare means over seeds with no margin (spec sec. 7: check the ordering)"
+
+
+_LINEAR = "a choice for an identity of linear algebra, orders of magnitude above float64 round-off"
+
+#: Each claim's tolerance: what counts as agreement, and where the numbers come from.
+TOLERANCES: dict[str, str] = {
+    "C1": (
+        f"±{C1_TOLERANCE:g} on the largest gap (five goals and the block's two ends): the spec's choice "
+        f"(sec. 7) for a metric the thesis does not define; the thesis prints three decimals "
+        f"(±{PRINTED_PRECISION:g})"
+    ),
+    "C2": (
+        f"mean |ΔV*| across walls > {C2_JUMP_FACTOR:g} × between open neighbours, and both the wall-side "
+        "and the interior goal with more of V* outside 24 topology PVFs than the corner goal, no margin "
+        "(choices: the thesis judges by eye)"
+    ),
+    "C3": f"{_STUCK}; 'nearly flat' = spread of V̂ < {C3_FLAT:g} × spread of V* (a choice)",
+    "C4": _STUCK,
+    "C5": f"{_CONVERGES}; {_NEAR}; 'best' = mean final above both other domain graphs'; {_ORDER}",
+    "C6": (
+        f"{_CONVERGES}; 'slightly below' = mean final ≤ the domain SA graph's ('slightly' is not "
+        f"tested); {_ORDER}"
+    ),
+    "C7": f"{_STUCK}; 'worse' = mean final below ε = 0.5's; {_ORDER}",
+    "C8": f"{_STUCK}; 'much better' = mean final above ε = 0.25's ('much' is not tested); {_ORDER}",
+    "C9": f"{_CONVERGES}; {_NEAR}; 'best' = mean final ≥ each other policy graph's; {_ORDER}",
+    "C10": _NEAR,
+    "C11": f"'very similar' = mean final/optimum within ±{SIMILAR_RATIO:g} of each other (a choice)",
+    "C12": f"{_CONVERGES}; {_NEAR}",
+    "C13": f"{_CONVERGES}; {_NEAR}",
+    "C14": f"{_STUCK}; 'worse' = mean final/optimum below both settings 1 and 2; {_ORDER}",
+    "C15": (
+        f"{_STUCK}; '2-cycle' = at least {CYCLE_SHARE:.0%} of seeds end in a cycle of period 2 (a "
+        f"choice); 'very poor' = {_POOR_RULE}; 'worse than setting 2' in final/optimum; {_ORDER}"
+    ),
+    "C16": (
+        f"'almost all' = poor on at least {ALMOST_ALL} of the {len(BLOCK_TARGETS)} targets (a choice); "
+        f"{_POOR}"
+    ),
+    "C17": (
+        f"'as poor as' = final/optimum within ±{SIMILAR_RATIO:g} (a choice); 'beats' and 'worse' in "
+        f"final/optimum; {_ORDER}"
+    ),
+    "C18": f"mean final/optimum over the {len(BLOCK_TARGETS)} targets above the domain PVFs'; {_ORDER}",
+    "C19": f"{_CONVERGES}; {_NEAR}",
+    "C20": f"{_CONVERGES}; {_POOR}",
+    "C21": f"'improves' = final/optimum rising from ε = 0.75 to 0.5 to 0.1; {_ORDER}; {_NEAR}",
+    "C22": f"largest difference < {_sci(C22_TOLERANCE)}: {_LINEAR}",
+    "C23": f"largest change < {_sci(C23_TOLERANCE)}: {_LINEAR}",
+    "C24": (
+        f"sine of the largest principal angle < {C24_SINE:g}: a choice ('similar', sec. 6.1.3, gives no "
+        "number)"
+    ),
+    "C25": f"largest error < {_sci(C25_TOLERANCE)}: {_LINEAR}",
+}
+
+# --- verdicts -------------------------------------------------------------------------------------------
 
 
 def c1_verdict(m: tuple[float, float, int, int]) -> bool:
@@ -52,19 +149,12 @@ def c1_verdict(m: tuple[float, float, int, int]) -> bool:
     return max(m[0], m[1]) <= C1_TOLERANCE
 
 
-#: C3: "flat" means the learned values spread less than half as much as V* (a choice)
-C3_FLAT = 0.5
-#: C22, C23, C25: identities of linear algebra, checked to float64 noise (measured far below these);
-#: C24: "nearly the same subspace" is a largest principal angle with sine below 0.1 (a choice)
-C22_TOLERANCE, C23_TOLERANCE, C25_TOLERANCE, C24_SINE = 1e-8, 1e-10, 1e-10, 0.1
-
-
 def c2_verdict(m) -> Verdict:
     """((mean |dV*| across walls, between open neighbours), (outside-PVF parts of V* at the three
-    goals)): V* jumps across walls by more than twice as much as between neighbours, and the goals by a
-    wall are less smooth than the corner goal; partly with one of the two."""
+    goals)): V* jumps across walls by more than ``C2_JUMP_FACTOR`` times as much as between neighbours,
+    and the goals by a wall are less smooth than the corner goal; partly with one of the two."""
     (across, between), (corner, wall, interior) = m
-    return _verdict((across > 2 * between, min(wall, interior) > corner))
+    return _verdict((across > C2_JUMP_FACTOR * between, min(wall, interior) > corner))
 
 
 def c3_verdict(m) -> Verdict:
@@ -77,6 +167,13 @@ def c3_verdict(m) -> Verdict:
 def c4_verdict(o) -> bool:
     """The random-walk graph's LSPI outcome: it does not converge to the optimum."""
     return not _converges(o)
+
+
+def parts_verdict(m: tuple[str, tuple[bool, ...]]) -> Verdict:
+    """C5-C21 from (description, truth of each part of the claim, by
+    :func:`~thesis_lib.pvf.experiments.claim_parts`): confirmed when every part holds, refuted when
+    none does, partly otherwise."""
+    return _verdict(m[1])
 
 
 def c22_verdict(x: float) -> bool:
@@ -104,12 +201,19 @@ def _verdict(parts: tuple[bool, ...]):
     return Verdict.CONFIRMED if all(parts) else (Verdict.PARTLY if any(parts) else Verdict.REFUTED)
 
 
+# --- the ledger -----------------------------------------------------------------------------------------
+
+
+def _parts_text(m: tuple[str, tuple[bool, ...]]) -> str:
+    return m[0] + " (parts " + "".join("✓" if c else "✗" for c in m[1]) + ")"
+
+
 def claims(profile: str | None = None) -> list:
     """The ledger of Part I: claims C1-C25 of the spec (sec. 7), measured under ``profile``."""
     profile = current_profile(profile)
     records: list[ClaimRecord] = []
 
-    def add(cid: str, measured, predicate, fmt=str) -> None:
+    def add(cid: str, measured, predicate, tolerance: str, fmt=str) -> None:
         statement, source, thesis_value = CLAIM_TEXT[cid]
         records.append(
             judge(
@@ -117,6 +221,7 @@ def claims(profile: str | None = None) -> list:
                 statement=statement,
                 source=source,
                 thesis_value=thesis_value,
+                tolerance=tolerance,
                 measured=measured,
                 predicate=predicate,
                 fmt=fmt,
@@ -132,10 +237,10 @@ def claims(profile: str | None = None) -> list:
         "C1",
         (max(gaps), block_gap, sum(g <= PRINTED_PRECISION for g in gaps), len(gaps)),
         c1_verdict,
+        TOLERANCES["C1"],
         lambda m: (
-            f"largest gap {m[0]:.4f} (five goals), block ends off by {m[1]:.4f}; tolerance ±{C1_TOLERANCE} "
-            f"(the spec's, for a metric the thesis does not define); at the thesis's printed precision "
-            f"(±{PRINTED_PRECISION}) {m[2]} of {m[3]} goals match"
+            f"largest gap {m[0]:.4f} (five goals), block ends off by {m[1]:.4f}; at the thesis's printed "
+            f"precision (±{PRINTED_PRECISION}) {m[2]} of {m[3]} goals match"
         ),
     )
 
@@ -146,6 +251,7 @@ def claims(profile: str | None = None) -> list:
         "C2",
         (jumps, rough),
         c2_verdict,
+        TOLERANCES["C2"],
         lambda m: (
             f"mean |ΔV*| across walls {m[0][0]:.4f} vs {m[0][1]:.4f} between open neighbours; part of V* "
             f"outside 24 topology PVFs: goal (11, 30) {m[1][0]:.3f}, (11, 20) {m[1][1]:.3f}, "
@@ -161,10 +267,11 @@ def claims(profile: str | None = None) -> list:
         "C3",
         (distance, flat),
         c3_verdict,
+        TOLERANCES["C3"],
         lambda m: f"{m[0].describe()}; spread of V̂ / spread of V* = {m[1]:.2f}",
     )
     walk = outcome("random-walk", 0, profile)
-    add("C4", walk, c4_verdict, lambda o: o.describe())
+    add("C4", walk, c4_verdict, TOLERANCES["C4"], lambda o: o.describe())
 
     get = lambda id, target: outcome(id, target, profile)  # noqa: E731
     main = {
@@ -206,27 +313,24 @@ def claims(profile: str | None = None) -> list:
             text = "final / optimum: ε 0.75 {:.2f}, 0.5 {:.2f}, 0.1 {:.2f}".format(
                 *(get(f"tilt-against-{e:.2f}", 0).ratio.mean() for e in (0.75, 0.5, 0.1))
             )
-        add(
-            cid,
-            (_verdict(checks), text, checks),
-            lambda m: m[0],
-            lambda m: m[1] + " (parts " + "".join("✓" if c else "✗" for c in m[2]) + ")",
-        )
+        add(cid, (text, checks), parts_verdict, TOLERANCES[cid], _parts_text)
 
     checks = structural_checks(profile)
-    add("C22", checks.p_vs_laplacian, c22_verdict, lambda x: f"largest difference {x:.1e}")
+    add("C22", checks.p_vs_laplacian, c22_verdict, TOLERANCES["C22"], lambda x: f"largest difference {x:.1e}")
     add(
         "C23",
         checks.epsilon_independence,
         c23_verdict,
+        TOLERANCES["C23"],
         lambda x: f"max |L(0.1) − L(0.9)| = {x:.1e}",
     )
     add(
         "C24",
         checks.directed_subspace,
         c24_verdict,
+        TOLERANCES["C24"],
         lambda x: f"sine of the largest principal angle between the 24-PVF subspaces: {x:.3f}",
     )
-    add("C25", checks.petrik, c25_verdict, lambda x: f"max error {x:.1e}")
+    add("C25", checks.petrik, c25_verdict, TOLERANCES["C25"], lambda x: f"max error {x:.1e}")
     order = list(CLAIM_TEXT)
     return sorted(records, key=lambda r: order.index(r.id))

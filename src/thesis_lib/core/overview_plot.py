@@ -1,0 +1,40 @@
+"""The results overview's figure: each Part's claims as one bar, split by verdict."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+
+from thesis_lib.core.claims import Summary, Verdict
+from thesis_lib.core.style import use_style
+
+#: One colour per verdict, from the book's colour-blind-safe cycle: green holds, orange partly, red fails.
+VERDICT_COLOURS = {
+    Verdict.CONFIRMED: "#009E73",
+    Verdict.PARTLY: "#E69F00",
+    Verdict.REFUTED: "#D55E00",
+    Verdict.NOT_TESTABLE: "#BBBBBB",
+}
+
+
+def plot_verdict_counts(summary: Summary) -> plt.Figure:
+    """A horizontal bar per Part (the book's order, top to bottom), its segments the claims of each
+    verdict, labelled with their counts."""
+    use_style()
+    titles = list(summary.parts)
+    fig, ax = plt.subplots(figsize=(7.0, 0.6 + 0.55 * len(titles)))
+    for row, title in enumerate(titles):
+        left = 0
+        for verdict, n in summary.parts[title].counts().items():
+            if n:
+                ax.barh(row, n, left=left, color=VERDICT_COLOURS[verdict], edgecolor="white")
+                ax.text(left + n / 2, row, str(n), ha="center", va="center", fontsize=9)
+            left += n
+    ax.set_yticks(range(len(titles)), titles)
+    ax.invert_yaxis()
+    ax.set_xlabel("claims")
+    ax.grid(axis="y", visible=False)
+    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in VERDICT_COLOURS.values()]
+    ax.legend(
+        handles, [v.value for v in VERDICT_COLOURS], ncols=4, loc="lower center", bbox_to_anchor=(0.5, 1.0)
+    )
+    return fig
