@@ -8,6 +8,9 @@
   ``THESIS_PROFILE`` never shows stale outputs of another profile; the cache is also keyed by a hash
   of the library's source (:func:`thesis_lib.core.runner.library_fingerprint`), since a notebook's
   outputs change when the library does even if its cells do not.
+- The ``{thesis}`` role marks a number quoted from a thesis (``{thesis}`51.57 mph```): the prose
+  test (``tests/test_prose.py``) accepts a number with a unit only when it is glued from a run or
+  quoted this way; it renders as the text, with the class ``thesis-value``.
 - Every figure whose caption names its id (``figure id `pvf/fig-6.22```) gets the command that
   remakes it and a link to the data behind it: the notebooks' :func:`thesis_lib.book.draw` writes each
   figure's data as JSON into ``_build/figure-data`` (the folder ``$THESIS_FIGURE_DATA`` names, set
@@ -87,6 +90,11 @@ class FigureRemakes(SphinxPostTransform):
             caption += nodes.Text(".")
 
 
+def thesis_role(name, rawtext, text, lineno, inliner, options=None, content=None):
+    """``{thesis}`text```: a value as a thesis prints it."""
+    return [nodes.inline(rawtext, text, classes=["thesis-value"])], []
+
+
 def _copy_figure_data(app: Sphinx, exception: Exception | None) -> None:
     if exception is None and app.builder.format == "html" and _figure_data(app).is_dir():
         shutil.copytree(_figure_data(app), Path(app.outdir) / FIGURE_DATA, dirs_exist_ok=True)
@@ -102,4 +110,5 @@ def setup(app: Sphinx) -> dict:
     app.connect("build-finished", _copy_mathjax)
     app.connect("build-finished", _copy_figure_data)
     app.add_post_transform(FigureRemakes)
+    app.add_role("thesis", thesis_role)
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True}
