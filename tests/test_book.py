@@ -1,6 +1,7 @@
 """The whole book builds under the smoke profile with warnings as errors, and loads nothing from
 another host (mathematics is rendered by a MathJax served from the site itself)."""
 
+import json
 import re
 import subprocess
 import sys
@@ -130,3 +131,28 @@ def test_the_load_detector_sees_remote_loads_and_ignores_links():
         '<img src="_images/a.png">'
     )
     assert [u for u in parser.urls if REMOTE.match(u)] == ["https://cdn.example/mj.js", "//fonts.example/css"]
+
+
+@pytest.mark.slow
+def test_pages_offer_their_notebook_and_captions_say_how_to_remake_a_figure(built):
+    page = built / "notebooks" / "background" / "mdp_experiments.html"
+    text = page.read_text()
+    notebook = re.search(r'href="([^"]*_sources/notebooks/background/mdp_experiments\.ipynb)"', text)
+    assert notebook, "the download menu offers no .ipynb"
+    executed = json.loads((page.parent / notebook.group(1)).resolve().read_text())
+    assert any(c.get("outputs") for c in executed["cells"] if c["cell_type"] == "code")  # outputs included
+    assert "python -m thesis_lib reproduce background/vi-vs-pi" in re.sub(r"<[^>]+>", "", text)
+    data = re.search(r'href="([^"]*figure-data/background_vi-vs-pi\.json)"', text)
+    assert data, "the caption does not link the figure's data"
+    assert json.loads((page.parent / data.group(1)).resolve().read_text())["id"] == "background/vi-vs-pi"
+
+
+@pytest.mark.slow
+def test_the_overview_and_the_execution_page(built):
+    overview = (built / "notebooks" / "overview.html").read_text()
+    assert "claims-summary" in overview and "claims-headlines" in overview
+    for href in re.findall(r'href="([^"#]*\.html)#(claim-[^"]+)"', overview):
+        target = (built / "notebooks" / href[0]).resolve()
+        assert f'id="{href[1]}"' in target.read_text(), href  # every headline links to its ledger row
+    execution = (built / "book" / "execution.html").read_text()
+    assert "notebooks/overview" in execution and "notebooks/pvf/conclusions" in execution

@@ -8,6 +8,8 @@
   ``THESIS_PROFILE`` never shows stale outputs of another profile; the cache is also keyed by a hash
   of the library's source (:func:`thesis_lib.core.runner.library_fingerprint`), since a notebook's
   outputs change when the library does even if its cells do not.
+- Every notebook page offers its executed notebook, outputs included, as ``.ipynb`` in the theme's
+  download menu, next to its ``.md`` source (the theme does so only when launch buttons are on).
 - The ``{thesis}`` role marks a number quoted from a thesis (``{thesis}`51.57 mph```): the prose
   test (``tests/test_prose.py``) accepts a number with a unit only when it is glued from a run or
   quoted this way; it renders as the text, with the class ``thesis-value``.
@@ -95,6 +97,18 @@ def thesis_role(name, rawtext, text, lineno, inliner, options=None, content=None
     return [nodes.inline(rawtext, text, classes=["thesis-value"])], []
 
 
+def _offer_ipynb(app: Sphinx, pagename: str, templatename: str, context: dict, doctree) -> None:
+    """Before the theme builds its download menu: copy this page's executed notebook (myst-nb leaves it
+    in ``jupyter_execute``) to ``_sources`` and name it in ``ipynb_source``, which the menu offers."""
+    executed = Path(app.outdir).parent / "jupyter_execute" / f"{pagename}.ipynb"
+    if app.builder.format != "html" or not executed.is_file():
+        return
+    target = Path(app.outdir) / "_sources" / f"{pagename}.ipynb"
+    target.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(executed, target)
+    context["ipynb_source"] = f"{pagename}.ipynb"
+
+
 def _copy_figure_data(app: Sphinx, exception: Exception | None) -> None:
     if exception is None and app.builder.format == "html" and _figure_data(app).is_dir():
         shutil.copytree(_figure_data(app), Path(app.outdir) / FIGURE_DATA, dirs_exist_ok=True)
@@ -111,4 +125,5 @@ def setup(app: Sphinx) -> dict:
     app.connect("build-finished", _copy_figure_data)
     app.add_post_transform(FigureRemakes)
     app.add_role("thesis", thesis_role)
+    app.connect("html-page-context", _offer_ipynb, priority=500)  # the theme's menu is made at 501
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True}
