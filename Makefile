@@ -12,7 +12,7 @@ STAMP       := $(VENV)/.installed
 THESIS_PROFILE ?= book
 export THESIS_PROFILE
 
-.PHONY: book part run serve test lint lock venv clean clean-cache
+.PHONY: book part run lab serve test lint lock venv clean clean-cache
 
 venv: $(STAMP)
 
@@ -59,6 +59,14 @@ part: $(STAMP)
 run: $(STAMP)
 	@test -n "$(NB)" || { echo "error: name a notebook: make run NB=notebooks/pvf/goal_transfer.md" >&2; exit 1; }
 	$(BIN)/python -m thesis_lib execute $(NB)
+
+# JupyterLab in the repository, on this machine only: the MyST pages under notebooks/ open as notebooks
+# (jupytext); Jupyter prints the address with its token. LAB_PORT=8888 by default; Ctrl-C stops it.
+LAB_PORT ?= 8888
+lab: $(STAMP)
+	@echo "Starting JupyterLab on http://127.0.0.1:$(LAB_PORT)/lab (open a page under notebooks/; Ctrl-C stops it)"
+	$(BIN)/jupyter lab --no-browser --ip 127.0.0.1 --port $(LAB_PORT) --ServerApp.root_dir=$(CURDIR) \
+		$(if $(filter 0,$(shell id -u)),--allow-root)
 
 # Serve the built HTML on this machine only (PORT=8000 by default); Ctrl-C stops it.
 PORT ?= 8000
