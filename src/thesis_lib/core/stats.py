@@ -19,11 +19,27 @@ def mean_ci(
         raise ValueError("samples must have at least one seed along axis 0")
     if not 0.0 < level < 1.0:
         raise ValueError(f"level must lie in (0, 1), got {level}")
-    mean = samples.mean(axis=0)
-    if samples.shape[0] == 1 or np.all(samples == samples[:1]):
-        return mean, mean.copy(), mean.copy()
+    shape = samples.shape[1:]
+    flat = samples.reshape(samples.shape[0], -1)
+    mean = flat.mean(axis=0)
+    low, high = mean.copy(), mean.copy()
+    # Where every seed gave the same value the interval is that value: resampling it would only warn
+    # (scipy's DegenerateDataWarning) and return NaN.
+    spread = ~np.all(flat == flat[:1], axis=0)
+    if flat.shape[0] > 1 and np.any(spread):
+        result = stats.bootstrap(
+            (flat[:, spread],),
+            np.mean,
+            axis=0,
+            confidence_level=level,
+            n_resamples=n_resamples,
+            method="percentile",
+            random_state=np.random.default_rng(seed),
+        )
+        low[spread], high[spread] = result.confidence_interval.low, result.confidence_interval.high
+    return mean.reshape(shape), low.reshape(shape), high.reshape(shape)
     result = stats.bootstrap(
-        (samples,),
+        (samples[:, spread],),
         np.mean,
         axis=0,
         confidence_level=level,
@@ -31,7 +47,8 @@ def mean_ci(
         method="percentile",
         random_state=np.random.default_rng(seed),
     )
-    return mean, result.confidence_interval.low, result.confidence_interval.high
+    low[spread], high[spread] = result.confidence_interval.low, result.confidence_interval.high
+    return mean, low, high
 
 
 def wilson_interval(rate: float, n: int, *, z: float = 1.96) -> tuple[float, float]:
