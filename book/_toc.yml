@@ -10,6 +10,7 @@ parts:
       - file: book/chapters/background/mdp
       - file: notebooks/background/mdp_experiments
   - caption: "Part I: Proto-value functions (thesis 000)"
+    numbered: true
     chapters:
       - file: book/chapters/pvf/index
       - file: book/chapters/pvf/transfer
@@ -25,6 +26,7 @@ parts:
       - file: notebooks/pvf/beyond
       - file: notebooks/pvf/conclusions
   - caption: "Part II: Map-less navigation with DDPG (thesis 001)"
+    numbered: true
     chapters:
       - file: book/chapters/navigation/index
       - file: book/chapters/navigation/mapless
@@ -40,6 +42,7 @@ parts:
       - file: notebooks/navigation/deployment
       - file: notebooks/navigation/conclusions
   - caption: "Part III: Batch RL for highway driving (thesis 002)"
+    numbered: true
     chapters:
       - file: book/chapters/highway/index
       - file: book/chapters/highway/batch_rl

@@ -92,3 +92,7 @@ def test_c16_at_its_gap_and_with_the_kd_tree_disagreeing():
     assert hl.c16_verdict(SimpleNamespace(max_gap=2 * hl.C16_GAP, agreement_untied=agree)) is Verdict.REFUTED
     kd_off = {"kd-tree": 0.99, "extra-trees": 1.0}
     assert hl.c16_verdict(SimpleNamespace(max_gap=0.0, agreement_untied=kd_off)) is Verdict.REFUTED
+
+
+def test_c3_is_not_testable_when_dqn_finished_no_episode():
+    assert hl.c3_verdict((float("nan"), 47.0, 47.0)) is Verdict.NOT_TESTABLE

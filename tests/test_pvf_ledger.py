@@ -2,8 +2,9 @@
 
 Part I (thesis 000 ch. 6): C5-C21 are judged by :func:`thesis_lib.pvf.experiments.claim_parts`
 through :func:`thesis_lib.pvf.ledger.parts_verdict`; the tests here run those functions on both sides
-of the thresholds they use (``CONVERGED_SHARE``, ``SIMILAR_RATIO``, ...), which the tolerances quote. C1-C4 and C22-C25 are
-tested in ``test_pvf_experiments.py``. The Background's predicates (thesis 002 ch. 2) are at the end.
+of the thresholds they use (``CONVERGED_SHARE``, ``SIMILAR_RATIO``, ...), which the tolerances quote.
+C1-C4 and C22-C25 are tested in ``test_pvf_experiments.py``. The Background's predicates (thesis 002
+ch. 2) are at the end.
 """
 
 import numpy as np

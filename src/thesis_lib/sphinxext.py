@@ -10,7 +10,8 @@
   outputs change when the library does even if its cells do not.
 - Every notebook page offers its executed notebook, outputs included, as ``.ipynb`` in the theme's
   download menu, next to its ``.md`` source (the theme does so only when launch buttons are on).
-- The ``{thesis}`` role marks a number quoted from a thesis (``{thesis}`51.57 mph```): the prose
+- The ``{thesis}`` role marks a number quoted from a thesis or from a source it relies on (the
+  DeepTraffic game's published scores: ``{thesis}`51.57 mph```): the prose
   test (``tests/test_prose.py``) accepts a number with a unit only when it is glued from a run or
   quoted this way; it renders as the text, with the class ``thesis-value``.
 - Every figure whose caption names its id (``figure id `pvf/fig-6.22```) gets the command that
@@ -93,7 +94,7 @@ class FigureRemakes(SphinxPostTransform):
 
 
 def thesis_role(name, rawtext, text, lineno, inliner, options=None, content=None):
-    """``{thesis}`text```: a value as a thesis prints it."""
+    """``{thesis}`text```: a value as a thesis, or a source it relies on, prints it."""
     return [nodes.inline(rawtext, text, classes=["thesis-value"])], []
 
 

@@ -433,8 +433,7 @@ class DQNRunConfig:
 
     ``n_envs`` roads are stepped together, each transition still followed by one update. ConvNetJS
     drives one road; 50 roads make a transition about three times cheaper to simulate than 10 (the
-    batched frame's cost is mostly per call, not per road); the DQN page gives both settings' final
-    scores. Each field carries its provenance.
+    batched frame's cost is mostly per call, not per road). Each field carries its provenance.
     """
 
     env: dt.DeepTrafficConfig = setting(

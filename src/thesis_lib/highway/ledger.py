@@ -102,8 +102,11 @@ def c2_verdict(m: list[tuple[int, float, int, float]]) -> Verdict:
     return fraction_verdict(float(np.mean([f >= d for _, f, _, d in m])))
 
 
-def c3_verdict(m: tuple[float, float, float]) -> bool:
-    """(DQN's early behaviour, random, untrained greedy) mph: within ``C3_WITHIN_MPH`` of random."""
+def c3_verdict(m: tuple[float, float, float]) -> bool | Verdict:
+    """(DQN's early behaviour, random, untrained greedy) mph: within ``C3_WITHIN_MPH`` of random; not
+    testable when DQN finished no episode (NaN: a budget too small for one, as under ``smoke``)."""
+    if np.isnan(m[0]):
+        return Verdict.NOT_TESTABLE
     return abs(m[0] - m[1]) <= C3_WITHIN_MPH
 
 
@@ -281,11 +284,19 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             statement="Early online learning is nearly random: during the first fifth of its training, "
             f"DQN drives within {C3_WITHIN_MPH:g} mph of the random policy",
             source="thesis 002 ch. 1",
-            measured=(float(early.mean()), float(random_.mean()), float(dqn.curves[:, 0].mean())),
+            measured=(
+                float(early.mean()) if early.size else float("nan"),
+                float(random_.mean()),
+                float(dqn.curves[:, 0].mean()),
+            ),
             predicate=c3_verdict,
             fmt=lambda m: (
-                f"DQN's behaviour over its first fifth of episodes {m[0]:.1f} mph; random policy "
-                f"{m[1]:.1f} mph (untrained greedy network: {m[2]:.1f})"
+                (
+                    f"DQN's behaviour over its first fifth of episodes {m[0]:.1f} mph"
+                    if not np.isnan(m[0])
+                    else "DQN finished no episode within the profile's budget"
+                )
+                + f"; random policy {m[1]:.1f} mph (untrained greedy network: {m[2]:.1f})"
             ),
         ),
         judge(
