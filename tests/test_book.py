@@ -3,6 +3,7 @@ another host (mathematics is rendered by a MathJax served from the site itself).
 
 import json
 import re
+import shutil
 import subprocess
 import sys
 from html.parser import HTMLParser
@@ -156,3 +157,49 @@ def test_the_overview_and_the_execution_page(built):
         assert f'id="{href[1]}"' in target.read_text(), href  # every headline links to its ledger row
     execution = (built / "book" / "execution.html").read_text()
     assert "notebooks/overview" in execution and "notebooks/pvf/conclusions" in execution
+
+
+def chromium() -> str | None:
+    """A headless-capable Chromium on this machine, if any."""
+    return next((p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome")) if p), None)
+
+
+#: The front page, the Background's mathematics, and one executed page per Part.
+BROWSER_PAGES = (
+    "book/intro.html",
+    "book/chapters/background/mdp.html",
+    "notebooks/overview.html",
+    "notebooks/background/mdp_experiments.html",
+    "notebooks/pvf/goal_transfer.html",
+    "notebooks/navigation/training.html",
+    "notebooks/highway/fqi_experiments.html",
+)
+UNRENDERED_TEX = re.compile(r"\\\(|\\\[|\$\$|\\begin\{")
+
+
+#: The page's visible text, without code, scripts and what MathJax has typeset.
+PAGE_TEXT = """(() => { const body = document.body.cloneNode(true);
+  body.querySelectorAll('script, style, code, pre, textarea, mjx-container').forEach(n => n.remove());
+  return body.textContent; })()"""
+BROKEN_IMAGES = "Array.from(document.images).filter(i => !i.complete || i.naturalWidth === 0).map(i => i.src)"
+
+
+@pytest.mark.slow
+def test_a_real_browser_renders_the_pages_offline(built, tmp_path):
+    browser = chromium()
+    if browser is None:
+        pytest.skip("no Chromium on this machine (apt-get install chromium gives one)")
+    from cdp import Chromium
+
+    with Chromium(browser, tmp_path) as chrome:
+        for page in BROWSER_PAGES:
+            session, requested = chrome.open((built / page).as_uri())
+            elsewhere = [url for url in requested if not url.startswith(("file:", "data:", "blob:"))]
+            assert not elsewhere, f"{page} asks another host for {elsewhere}"
+            assert not chrome.evaluate(session, BROKEN_IMAGES), f"{page}: images that did not load"
+            text = chrome.evaluate(session, PAGE_TEXT)
+            assert not UNRENDERED_TEX.search(text), (
+                f"{page}: TeX left unrendered: {UNRENDERED_TEX.findall(text)[:5]}"
+            )
+            if page == "book/chapters/background/mdp.html":
+                assert chrome.evaluate(session, "document.querySelectorAll('mjx-container').length") > 10
