@@ -193,7 +193,8 @@ def stored_check() -> dict:
 )
 def stored_ablation_runs() -> dict:
     """The ablations the book profile does not train while building, trained and evaluated at that
-    profile (five runs of 30,000 steps, one of them at the wider widths: about 20 minutes on two cores)."""
+    profile (five runs of 30,000 steps, one of them at the wider widths; the record keeps its
+    wall-clock time)."""
     warm_cache(
         [(nav.train_run, config, seed) for _, config, seed in ablation_jobs(STORED_PROFILE, stored_names())],
         desc="stored ablations",
