@@ -123,8 +123,8 @@ def run_config(
 #: The ladder from the thesis's recipe to the working agent (issue 19): each rung adds one change to
 #: the rungs before it, as field changes of the env, the agent, the networks and the noise. The
 #: thesis's networks cost about 3.5 times more per update than plain ones, so the networks change
-#: first: every later rung trains at the working agent's budget on several seeds. The last rung is
-#: the working agent.
+#: first: every later rung trains at the working agent's budget on several seeds. The last rung, two
+#: gradient updates per env step (a replay ratio of 2, the same env steps), is the working agent.
 LADDER: tuple[tuple[str, dict[str, dict]], ...] = (
     ("thesis", {}),
     ("plain networks", {"net": {"topology": "mlp", "norm": "none"}}),
@@ -139,6 +139,7 @@ LADDER: tuple[tuple[str, dict[str, dict]], ...] = (
     ),
     ("learner settings", {"agent": {"tau": 0.005, "actor_lr": 1e-3, "critic_lr": 1e-3, "batch_size": 128}}),
     ("DDPG + TD3 fixes", {"agent": {"td3": True}}),
+    ("two updates per step", {"agent": {"updates_per_step": 2}}),
 )
 RUNGS: tuple[str, ...] = tuple(name for name, _ in LADDER)
 WORKING = RUNGS[-1]

@@ -7,7 +7,7 @@ reconstructs them) reaches the goal in few E0 episodes, while the reactive contr
 laser only, over the working agent's seeds and budget (``working_seeds``, ``working_steps``), then
 scored on the suite E0's fixed episodes, with the controller on the same episodes.
 
-Every profile trains every rung (the book profile while it builds: five batched jobs of three seeds
+Every profile trains every rung (the book profile while it builds: six batched jobs of three seeds
 beside the thesis's own runs). A stored run could hold the intermediate rungs, as one holds five
 ablations (:data:`STORED_RUNGS`, empty for now: the first attempt to store them ran out of time).
 """

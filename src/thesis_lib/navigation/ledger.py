@@ -514,7 +514,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         judge(
             id="C2b",
             statement="DDPG's actor-critic, with the ladder's changes to the thesis's recipe (plain "
-            "networks, a progress reward, persistent exploration, TD3's learner settings and fixes), learns "
+            "networks, a progress reward, persistent exploration, TD3's learner settings and fixes, two "
+            "updates per env step), learns "
             "map-less navigation from the same 18-D state (criterion REC, issue 19: E0 goal rate >= "
             f"{WORKING_GOAL:.0%} pooled over the seeds, 95% lower bound >= {WORKING_LOW:.0%})",
             source="thesis 001 ch. 1; not the thesis's recipe (this book's ladder)",
