@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+from matplotlib.ticker import MaxNLocator
 
 from thesis_lib.core.claims import Summary, Verdict
 from thesis_lib.core.style import use_style
@@ -29,6 +30,8 @@ def plot_verdict_counts(summary: Summary) -> plt.Figure:
                 ax.barh(row, n, left=left, color=VERDICT_COLOURS[verdict], edgecolor="white")
                 ax.text(left + n / 2, row, str(n), ha="center", va="center", fontsize=9)
             left += n
+    ax.set_axisbelow(True)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_yticks(range(len(titles)), titles)
     ax.invert_yaxis()
     ax.set_xlabel("claims")
