@@ -252,8 +252,17 @@ def test_every_row_of_the_ledger_declares_a_tolerance_and_a_named_predicate():
     ]
     rows = [call for call in calls if any(k.arg == "id" for k in call.keywords)]
     ids = [ast.literal_eval(next(k.value for k in call.keywords if k.arg == "id")) for call in rows]
-    assert sorted(ids) == sorted(["C1", "C2", "C2b", *(f"C{i}" for i in range(3, 16))])
+    assert sorted(ids) == sorted(["C1", "C2", "C2b", "C3b", *(f"C{i}" for i in range(3, 16))])
     for call in rows:
         keywords = {k.arg: k.value for k in call.keywords}
         assert "tolerance" in keywords, ast.unparse(keywords["id"])
         assert not isinstance(keywords["predicate"], ast.Lambda), ast.unparse(keywords["id"])
+
+
+def test_c3b_depth_target_on_both_sides():
+    m = lambda goal: (goal, goal - 0.05, goal + 0.05, 3, 600, 0.1, 0.65)  # noqa: E731
+    assert ledger.depth_verdict(m(ledger.DEPTH_GOAL)) is Verdict.CONFIRMED
+    assert ledger.depth_verdict(m(ledger.DEPTH_GOAL - 0.01)) is Verdict.PARTLY
+    assert ledger.depth_verdict(m(ledger.LEARNED)) is Verdict.PARTLY
+    assert ledger.depth_verdict(m(ledger.LEARNED - 0.01)) is Verdict.REFUTED
+    assert f"{ledger.DEPTH_GOAL:.0%}" in ledger.C3B_TOLERANCE

@@ -26,6 +26,9 @@ from thesis_lib.navigation.controller import ReactiveController
 from thesis_lib.navigation.env import suite
 
 NOTEBOOK = "notebooks/navigation/ladder.md"
+#: The working agent's recipe trained with the depth camera (issue 19: the same recipe, both sensors);
+#: scored on E0 with the depth camera, beside the controller reading the same camera.
+DEPTH = "working recipe, depth camera"
 STORED_PROFILE = "book"
 #: the rungs a stored run holds (read, not trained, by the book profile). None yet: the first attempt to
 #: store the intermediate rungs ran out of the session's time, so the book profile trains every rung while
@@ -52,8 +55,14 @@ def ladder_jobs(
     return jobs
 
 
-def _e0(profile: str | None) -> tuple[nav.NavConfig, int]:
-    return suite("E0", sensor="laser"), budget("navigation", profile)["suite_episodes"]
+def depth_jobs(profile: str | None = None) -> list[tuple[nav.RunConfig, int]]:
+    """``(run config, seed)`` of the working recipe with the depth camera, over the working seeds."""
+    config = nav.rung_config(profile, nav.WORKING, sensor="depth")
+    return [(config, s) for s in spawn_seeds(nav.BASE_SEED, budget("navigation", profile)["working_seeds"])]
+
+
+def _e0(profile: str | None, sensor: str = "laser") -> tuple[nav.NavConfig, int]:
+    return suite("E0", sensor=sensor), budget("navigation", profile)["suite_episodes"]
 
 
 def _runs(profile: str | None, rungs: tuple[str, ...]) -> dict[str, list[nav.TrainRun]]:
@@ -71,12 +80,14 @@ def training_calls(profile: str | None, rungs: tuple[str, ...]) -> list[tuple]:
     calls = []
     for rung in rungs:
         jobs = ladder_jobs(profile, (rung,))
-        config, seeds = jobs[0][1], tuple(s for _, _, s in jobs)
-        if nav.batchable(config):
-            calls.append((nav.train_runs, config, seeds))
-        else:
-            calls += [(nav.train_run, config, s) for s in seeds]
+        calls += _training_calls(jobs[0][1], tuple(s for _, _, s in jobs))
     return calls
+
+
+def _training_calls(config: nav.RunConfig, seeds: tuple[int, ...]) -> list[tuple]:
+    if nav.batchable(config):
+        return [(nav.train_runs, config, seeds)]
+    return [(nav.train_run, config, s) for s in seeds]
 
 
 def _trained(profile: str | None, rungs: tuple[str, ...]) -> tuple[dict, dict]:
@@ -102,10 +113,20 @@ def evaluation_jobs(profile: str | None, rungs: tuple[str, ...]) -> list[tuple[s
     return jobs
 
 
+def depth_evaluation_jobs(profile: str | None) -> list[tuple[nav.EvalJob, int]]:
+    """``(E0 evaluation job with the depth camera, episode seed)`` for every seed of :data:`DEPTH`."""
+    env, episodes = _e0(profile, "depth")
+    jobs = depth_jobs(profile)
+    seeds = tuple(s for _, s in jobs)
+    return [(nav.EvalJob(config, seed, "E0", env, episodes, seeds), nav.EVAL_SEED) for config, seed in jobs]
+
+
 @dataclass(frozen=True)
 class Ladder:
     """Every rung's E0 evaluations (one per seed) and training curves, with the controller's E0
-    evaluation on the same episodes; ``stored`` names the rungs read from the stored run."""
+    evaluation on the same episodes; ``stored`` names the rungs read from the stored run. ``evals``
+    also holds :data:`DEPTH`, the working recipe with the depth camera, scored on E0 with that camera,
+    and ``depth_controller`` is the controller reading the same camera."""
 
     rungs: tuple[str, ...]
     evals: dict[str, list[nav.Evaluation]]
@@ -113,6 +134,7 @@ class Ladder:
     controller: nav.Evaluation
     stored: tuple[str, ...]
     provenance: str
+    depth_controller: nav.Evaluation
 
     def pooled(self, rung: str, outcome: str = "goal") -> tuple[float, int]:
         """The rate of ``outcome`` over all the episodes of all the seeds of ``rung``, and their number."""
@@ -132,7 +154,10 @@ def precompute_calls(profile: str | None = None) -> tuple[list[tuple], list[tupl
     runs) and the E0 evaluations of every live rung, for :func:`thesis_lib.core.runner.warm_cache`."""
     rungs = live_rungs(profile)
     training = training_calls(profile, tuple(r for r in rungs if r != nav.RUNGS[0]))
+    depth = depth_jobs(profile)
+    training += _training_calls(depth[0][0], tuple(s for _, s in depth))
     evaluation = [(nav.evaluate_run, job, seed) for _, (job, seed) in evaluation_jobs(profile, rungs)]
+    evaluation += [(nav.evaluate_run, job, seed) for job, seed in depth_evaluation_jobs(profile)]
     return training, evaluation
 
 
@@ -140,6 +165,14 @@ def ladder(profile: str | None = None) -> Ladder:
     """Train and score every rung the profile trains (cached), with the controller on the same episodes."""
     live = live_rungs(profile)
     curves, evals = _trained(profile, live)
-    env, episodes = _e0(profile)
-    controller = nav.evaluate_policy(ReactiveController(env), env, episodes=episodes, seed=nav.EVAL_SEED)
-    return Ladder(nav.RUNGS, evals, curves, controller, tuple(r for r in nav.RUNGS if r not in live), "")
+    depth = depth_jobs(profile)  # trained first, once, so that the parallel evaluations read the cache
+    nav.trained_seeds(depth[0][0], [s for _, s in depth], desc=f"ladder: {DEPTH}")
+    evals[DEPTH] = run_jobs(nav.evaluate_run, depth_evaluation_jobs(profile), desc="ladder E0, depth")
+    controllers = []
+    for sensor in ("laser", "depth"):
+        env, episodes = _e0(profile, sensor)
+        controllers.append(
+            nav.evaluate_policy(ReactiveController(env), env, episodes=episodes, seed=nav.EVAL_SEED)
+        )
+    stored = tuple(r for r in nav.RUNGS if r not in live)
+    return Ladder(nav.RUNGS, evals, curves, controllers[0], stored, "", controllers[1])

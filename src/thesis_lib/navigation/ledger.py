@@ -162,6 +162,33 @@ def working_verdict(m: tuple) -> Verdict:
     return Verdict.PARTLY if _at_least(m[0], LEARNED) else Verdict.REFUTED
 
 
+#: C3b: issue 19's target for the working recipe with the depth camera (a choice)
+DEPTH_GOAL = 0.6
+C3B_TOLERANCE = (
+    f"pooled E0 goal rate >= {DEPTH_GOAL:.0%} (depth camera): a choice (issue 19's target); partly where "
+    f"the pooled rate reaches C2's {LEARNED:.0%}"
+)
+
+
+def depth_e0(ladder) -> tuple:
+    """(goal rate, Wilson low, high, seeds, episodes, collision rate, controller goal rate) of the working
+    recipe with the depth camera on E0, pooled over its seeds (:data:`thesis_lib.navigation.ladder.DEPTH`)."""
+    evals = ladder.evals[navigation_ladder.DEPTH]
+    outcomes = np.concatenate([e.outcome for e in evals])
+    goal = float(np.mean(outcomes == "goal"))
+    low, high = wilson_interval(goal, outcomes.size)
+    collision = float(np.mean(outcomes == "collision"))
+    return goal, low, high, len(evals), int(outcomes.size), collision, ladder.depth_controller.success
+
+
+def depth_verdict(m: tuple) -> Verdict:
+    """C3b: confirmed at issue 19's depth target; partly where the pooled rate reaches the ledger's
+    "learned" criterion; else refuted within the budget."""
+    if _at_least(m[0], DEPTH_GOAL):
+        return Verdict.CONFIRMED
+    return Verdict.PARTLY if _at_least(m[0], LEARNED) else Verdict.REFUTED
+
+
 # C4 (sec. 5.2.1, Table 5.1) -------------------------------------------------------------------------
 
 C4_TOLERANCE = (
@@ -527,6 +554,21 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 f"working agent (laser, {m[3]} seeds, pooled over {m[4]} episodes): E0 goal {m[0]:.0%} "
                 f"(95% {m[1]:.0%} to {m[2]:.0%}), collision {m[5]:.0%}; the reactive controller on the "
                 f"same episodes {m[6]:.0%}"
+            ),
+        ),
+        judge(
+            id="C3b",
+            statement="The working recipe (C2b) trains a depth-camera agent too (criterion REC, issue 19: E0 "
+            f"goal rate >= {DEPTH_GOAL:.0%} pooled over the seeds)",
+            source="thesis 001 sec. 5.2.1, Fig 5.2b; not the thesis's recipe (this book's ladder)",
+            thesis_value=MISSING,
+            measured=depth_e0(steps_ladder),
+            predicate=depth_verdict,
+            tolerance=C3B_TOLERANCE,
+            fmt=lambda m: (
+                f"working recipe, depth camera ({m[3]} seeds, pooled over {m[4]} episodes): E0 goal "
+                f"{m[0]:.0%} (95% {m[1]:.0%} to {m[2]:.0%}), collision {m[5]:.0%}; the reactive controller "
+                f"with the depth camera on the same episodes {m[6]:.0%}"
             ),
         ),
         judge(
