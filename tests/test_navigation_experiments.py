@@ -132,7 +132,7 @@ def test_early_exploration_of_table_5_1_keeps_the_robot_moving():
 
 def test_the_ledger_has_every_claim_with_a_computed_verdict():
     records = ledger.claims("smoke")
-    assert [r.id for r in records] == ["C1", "C2", "C2b", *(f"C{i}" for i in range(3, 16))]
+    assert [r.id for r in records] == ["C1", "C2", "C2b", "C3", "C3b", *(f"C{i}" for i in range(4, 16))]
     assert all(isinstance(r.verdict, Verdict) for r in records)
     c1 = records[0]
     assert c1.verdict is Verdict.CONFIRMED and "1,386,798 / 1,492,369" in c1.measured

@@ -557,6 +557,20 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             ),
         ),
         judge(
+            id="C3",
+            statement="A depth-camera variant (90-degree FOV, 16 beams from the front) can be trained "
+            "as well",
+            source="thesis 001 sec. 5.2.1, Fig 5.2b",
+            thesis_value=MISSING,
+            measured=learned("depth"),
+            predicate=learned_verdict,
+            tolerance=learned_tolerance("depth agent"),
+            fmt=lambda m: (
+                f"depth E0 success {m[0]:.0%} (laser {learned('laser')[0]:.0%}); evaluation goal rate "
+                f"{m[1]:.0%} -> {m[2]:.0%}"
+            ),
+        ),
+        judge(
             id="C3b",
             statement="The working recipe (C2b) trains a depth-camera agent too (criterion REC, issue 19: E0 "
             f"goal rate >= {DEPTH_GOAL:.0%} pooled over the seeds)",
@@ -569,20 +583,6 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 f"working recipe, depth camera ({m[3]} seeds, pooled over {m[4]} episodes): E0 goal "
                 f"{m[0]:.0%} (95% {m[1]:.0%} to {m[2]:.0%}), collision {m[5]:.0%}; the reactive controller "
                 f"with the depth camera on the same episodes {m[6]:.0%}"
-            ),
-        ),
-        judge(
-            id="C3",
-            statement="A depth-camera variant (90-degree FOV, 16 beams from the front) can be trained "
-            "as well",
-            source="thesis 001 sec. 5.2.1, Fig 5.2b",
-            thesis_value=MISSING,
-            measured=learned("depth"),
-            predicate=learned_verdict,
-            tolerance=learned_tolerance("depth agent"),
-            fmt=lambda m: (
-                f"depth E0 success {m[0]:.0%} (laser {learned('laser')[0]:.0%}); evaluation goal rate "
-                f"{m[1]:.0%} -> {m[2]:.0%}"
             ),
         ),
         judge(
