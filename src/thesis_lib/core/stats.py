@@ -38,17 +38,6 @@ def mean_ci(
         )
         low[spread], high[spread] = result.confidence_interval.low, result.confidence_interval.high
     return mean.reshape(shape), low.reshape(shape), high.reshape(shape)
-    result = stats.bootstrap(
-        (samples[:, spread],),
-        np.mean,
-        axis=0,
-        confidence_level=level,
-        n_resamples=n_resamples,
-        method="percentile",
-        random_state=np.random.default_rng(seed),
-    )
-    low[spread], high[spread] = result.confidence_interval.low, result.confidence_interval.high
-    return mean, low, high
 
 
 def wilson_interval(rate: float, n: int, *, z: float = 1.96) -> tuple[float, float]:

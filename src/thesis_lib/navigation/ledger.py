@@ -144,14 +144,18 @@ C2B_TOLERANCE = (
 )
 
 
-def working_e0(ladder) -> tuple:
+def pooled_e0(ladder, name: str, controller) -> tuple:
     """(goal rate, Wilson low, high, seeds, episodes, collision rate, controller goal rate) of the
-    ladder's last rung on E0, pooled over its seeds."""
-    rung = ladder.rungs[-1]
-    goal, n = ladder.pooled(rung, "goal")
+    ladder's agent ``name`` on E0, pooled over its seeds, beside ``controller``'s evaluation."""
+    goal, n = ladder.pooled(name, "goal")
     low, high = wilson_interval(goal, n)
-    collision, _ = ladder.pooled(rung, "collision")
-    return goal, low, high, len(ladder.evals[rung]), n, collision, ladder.controller.success
+    collision, _ = ladder.pooled(name, "collision")
+    return goal, low, high, len(ladder.evals[name]), n, collision, controller.success
+
+
+def working_e0(ladder) -> tuple:
+    """:func:`pooled_e0` of the ladder's last rung (the working agent, laser)."""
+    return pooled_e0(ladder, ladder.rungs[-1], ladder.controller)
 
 
 def working_verdict(m: tuple) -> Verdict:
@@ -171,14 +175,9 @@ C3B_TOLERANCE = (
 
 
 def depth_e0(ladder) -> tuple:
-    """(goal rate, Wilson low, high, seeds, episodes, collision rate, controller goal rate) of the working
-    recipe with the depth camera on E0, pooled over its seeds (:data:`thesis_lib.navigation.ladder.DEPTH`)."""
-    evals = ladder.evals[navigation_ladder.DEPTH]
-    outcomes = np.concatenate([e.outcome for e in evals])
-    goal = float(np.mean(outcomes == "goal"))
-    low, high = wilson_interval(goal, outcomes.size)
-    collision = float(np.mean(outcomes == "collision"))
-    return goal, low, high, len(evals), int(outcomes.size), collision, ladder.depth_controller.success
+    """:func:`pooled_e0` of the working recipe with the depth camera
+    (:data:`thesis_lib.navigation.ladder.DEPTH`), beside the controller reading the same camera."""
+    return pooled_e0(ladder, navigation_ladder.DEPTH, ladder.depth_controller)
 
 
 def depth_verdict(m: tuple) -> Verdict:
