@@ -117,4 +117,5 @@ LEDGER_NOTEBOOK = "notebooks/navigation/conclusions.md"
 #: Stored reference runs of this Part: name -> the module that registers it.
 STORED: dict[str, str] = {
     "navigation-ablations-book": "thesis_lib.navigation.ablation",
+    "navigation-ladder-book": "thesis_lib.navigation.ladder",
 }

@@ -7,19 +7,23 @@ reconstructs them) reaches the goal in few E0 episodes, while the reactive contr
 laser only, over the working agent's seeds and budget (``working_seeds``, ``working_steps``), then
 scored on the suite E0's fixed episodes, with the controller on the same episodes.
 
-Every profile trains every rung (the book profile while it builds: six batched jobs of three seeds
-beside the thesis's own runs). A stored run could hold the intermediate rungs, as one holds five
-ablations (:data:`STORED_RUNGS`, empty for now: the first attempt to store them ran out of time).
+The thesis and smoke profiles train every rung. The book profile trains the first and the last
+(the thesis's own runs and the working agent, which every later page of Part II uses) and reads the
+six rungs between them from the stored run ``navigation-ladder-book`` (:mod:`thesis_lib.core.references`):
+eighteen runs of 100,000 steps do not fit in the build. The stored run was computed by the same
+functions, at the same profile, and is checked against the code (:func:`stored_check`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from thesis_lib.core.profiles import budget, current_profile
-from thesis_lib.core.runner import run_jobs
+from thesis_lib.core.references import StoredRun, load, register_stored
+from thesis_lib.core.runner import run_jobs, warm_cache
 from thesis_lib.core.seeding import spawn_seeds
 from thesis_lib.navigation import experiments as nav
 from thesis_lib.navigation.controller import ReactiveController
@@ -30,11 +34,11 @@ NOTEBOOK = "notebooks/navigation/ladder.md"
 #: scored on E0 with the depth camera, beside the controller reading the same camera.
 DEPTH = "working recipe, depth camera"
 STORED_PROFILE = "book"
-#: the rungs a stored run holds (read, not trained, by the book profile). None yet: the first attempt to
-#: store the intermediate rungs ran out of the session's time, so the book profile trains every rung while
-#: it builds (a longer build, not a missing result); when a stored run holds some, name them here and
-#: register it (``register_stored``, as the ablations do).
-STORED_RUNGS: tuple[str, ...] = ()
+STORED_LADDER = "navigation-ladder-book"
+STORED_DIR = Path(__file__).resolve().parent / "stored"
+#: the rungs the stored run holds (read, not trained, by the book profile): all but the thesis's own runs
+#: and the working agent, which the book profile trains while it builds.
+STORED_RUNGS: tuple[str, ...] = nav.RUNGS[1:-1]
 
 
 def ladder_jobs(
@@ -143,10 +147,52 @@ class Ladder:
 
 
 def live_rungs(profile: str | None = None) -> tuple[str, ...]:
-    """The rungs the profile trains while it builds (under ``book``, all but :data:`STORED_RUNGS`, which
-    is empty for now: every rung)."""
+    """The rungs the profile trains while it builds (under ``book``, all but :data:`STORED_RUNGS`)."""
     stored = STORED_RUNGS if current_profile(profile) == STORED_PROFILE else ()
     return tuple(r for r in nav.RUNGS if r not in stored)
+
+
+def stored_config() -> dict:
+    """What the stored run runs: each stored rung's training runs and seeds, and their E0 evaluations."""
+    return {
+        "runs": ladder_jobs(STORED_PROFILE, STORED_RUNGS),
+        "evaluations": evaluation_jobs(STORED_PROFILE, STORED_RUNGS),
+    }
+
+
+def stored_check() -> dict:
+    """Trains the first stored rung's seeds, as one batched model, for their first 2,000 steps and repeats
+    the first seed's training episodes in that span (outcomes and returns), bit for bit (about 20 s)."""
+    jobs = ladder_jobs(STORED_PROFILE, STORED_RUNGS[:1])
+    return {"check": nav.first_episodes_again(jobs[0][1], tuple(s for _, _, s in jobs))}
+
+
+@register_stored(
+    STORED_LADDER, notebook=NOTEBOOK, config=stored_config, directory=STORED_DIR, check=stored_check
+)
+def stored_ladder_runs() -> dict:
+    """The rungs between the thesis's recipe and the working agent, trained and scored on E0 at the book
+    profile: six batched jobs of three seeds, 100,000 steps each (the record keeps its wall-clock time)."""
+    warm_cache(training_calls(STORED_PROFILE, STORED_RUNGS), desc="stored ladder rungs")
+    curves, evals = _trained(STORED_PROFILE, STORED_RUNGS)
+    first = _runs(STORED_PROFILE, STORED_RUNGS[:1])[STORED_RUNGS[0]][0]
+    return {
+        "check": nav.first_episodes(first),
+        "curves": {rung: {"steps": c.steps, "success": c.success} for rung, c in curves.items()},
+        "evals": [
+            {"rung": rung, "seeds": [nav.evaluation_data(e) for e in per_seed]}
+            for rung, per_seed in evals.items()
+        ],
+    }
+
+
+def _from_stored(run: StoredRun) -> tuple[dict, dict]:
+    curves = {
+        rung: nav.EvalCurve(run.array("curves", rung, "steps"), run.array("curves", rung, "success"))
+        for rung in run.data["curves"]
+    }
+    evals = {e["rung"]: [nav.evaluation_from_data(s) for s in e["seeds"]] for e in run.data["evals"]}
+    return curves, evals
 
 
 def precompute_calls(profile: str | None = None) -> tuple[list[tuple], list[tuple]]:
@@ -174,5 +220,9 @@ def ladder(profile: str | None = None) -> Ladder:
         controllers.append(
             nav.evaluate_policy(ReactiveController(env), env, episodes=episodes, seed=nav.EVAL_SEED)
         )
-    stored = tuple(r for r in nav.RUNGS if r not in live)
-    return Ladder(nav.RUNGS, evals, curves, controllers[0], stored, "", controllers[1])
+    stored, provenance = tuple(r for r in nav.RUNGS if r not in live), ""
+    if stored:
+        run = load(STORED_LADDER)
+        more_curves, more_evals = _from_stored(run)
+        curves, evals, provenance = curves | more_curves, evals | more_evals, run.describe()
+    return Ladder(nav.RUNGS, evals, curves, controllers[0], stored, provenance, controllers[1])
