@@ -54,7 +54,9 @@ def test_config_follows_the_profile_budget() -> None:
 
 def test_export_and_parity_are_finite_and_small(dep: nd.Deployment) -> None:
     assert dep.export["file_bytes"] > 0 and dep.export["opset"] == 17
-    assert dep.export["folded_batchnorm"] == dep.export["bn_layers"] > 0
+    # every BN layer folded; the working agent's plain networks have none (tests/test_deploy.py folds the
+    # thesis's actor)
+    assert dep.export["folded_batchnorm"] == dep.export["bn_layers"]
     assert "BatchNormalization" not in dep.export["ops"]
     for name in nd.STATE_SETS:
         values = dep.parity[name]

@@ -1,5 +1,7 @@
 """The book's statistics: bootstrap intervals over seeds, Wilson intervals over episodes."""
 
+import warnings
+
 import numpy as np
 import pytest
 from scipy import stats
@@ -30,3 +32,13 @@ def test_rate_interval_is_wilson_for_one_seed_and_a_bootstrap_over_several():
     assert rate_interval(np.array([0.03]), 100) == pytest.approx((0.03, *wilson_interval(0.03, 100)))
     mean, low, high = rate_interval(np.array([0.2, 0.3, 0.25]), 100)
     assert mean == pytest.approx(0.25) and 0.2 <= low < mean < high <= 0.3
+
+
+def test_mean_ci_keeps_constant_and_missing_columns_without_a_warning():
+    samples = np.array([[1.0, 2.0, np.nan, 0.0], [1.0, 3.0, 5.0, 1.0], [1.0, 4.0, 6.0, 0.5]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # scipy's DegenerateDataWarning would fail the test
+        mean, low, high = mean_ci(samples)
+    assert (mean[0], low[0], high[0]) == (1.0, 1.0, 1.0)  # every seed the same: the value itself
+    assert np.isnan([mean[2], low[2], high[2]]).all()  # a seed without a value: no mean, no interval
+    assert low[1] < mean[1] < high[1] and low[3] < mean[3] < high[3]

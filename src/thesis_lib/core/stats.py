@@ -23,9 +23,10 @@ def mean_ci(
     flat = samples.reshape(samples.shape[0], -1)
     mean = flat.mean(axis=0)
     low, high = mean.copy(), mean.copy()
-    # Where every seed gave the same value the interval is that value: resampling it would only warn
-    # (scipy's DegenerateDataWarning) and return NaN.
-    spread = ~np.all(flat == flat[:1], axis=0)
+    # Where every seed gave the same value the interval is that value, and where a seed has no value
+    # (NaN: a log that a run never wrote) the mean and its interval are NaN: resampling either would
+    # only warn (scipy's DegenerateDataWarning).
+    spread = np.all(np.isfinite(flat), axis=0) & ~np.all(flat == flat[:1], axis=0)
     if flat.shape[0] > 1 and np.any(spread):
         result = stats.bootstrap(
             (flat[:, spread],),

@@ -15,14 +15,13 @@ Rates are pooled over the seeds' episodes, each with its 95% Wilson interval.
 
 from __future__ import annotations
 
-from thesis_lib.core.profiles import budget, current_profile
-from thesis_lib.core.seeding import spawn_seeds
+from thesis_lib.core.profiles import current_profile
 from thesis_lib.core.stats import wilson_interval
 from thesis_lib.navigation import experiments as nav
 from thesis_lib.navigation.controller import ReactiveController
 from thesis_lib.navigation.env import SUITES, suite
 
-AGENTS: tuple[str, ...] = ("working", "thesis", "heuristic", "sb3")
+AGENTS: tuple[str, ...] = (*nav.AGENTS, "heuristic", "sb3")
 
 
 def policies(
@@ -41,14 +40,7 @@ def policies(
             raise ValueError("the sb3 reference is trained with the laser only; use --sensor laser")
         run = nav.run_jobs(nav.sb3_run, [(nav.sb3_config(profile), nav.BASE_SEED)], desc="SB3 DDPG")[0]
         return [(nav.BASE_SEED, run.result.policy())]
-    if agent == "working":
-        seeds = spawn_seeds(nav.BASE_SEED, budget("navigation", profile)["working_seeds"])
-        config = nav.rung_config(profile, nav.WORKING, sensor=sensor)
-        jobs = [(config, seed) for seed in seeds]
-    else:
-        jobs = [(config, seed) for config, seed in nav.training_jobs(profile) if config.env.sensor == sensor]
-    runs = nav.run_jobs(nav.train_run, jobs, desc=f"DDPG {agent} {sensor}")
-    return [(run.seed, run.result.policy()) for run in runs]
+    return [(run.seed, run.result.policy()) for run in nav.agent_runs(profile, agent, sensor)]
 
 
 def evaluate_agent(

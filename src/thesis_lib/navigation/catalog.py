@@ -36,12 +36,17 @@ FIGURES: tuple[Declared, ...] = (
     ),
     Declared(
         "navigation/training",
-        "DDPG training in the 2-D world: return, outcomes, critic, noise",
+        "DDPG training with the thesis's recipe in the 2-D world: return, outcomes, critic, noise",
         "notebooks/navigation/training.md",
     ),
     Declared(
         "navigation/ladder",
         "From the thesis's recipe to an agent that navigates: E0 outcomes rung by rung",
+        "notebooks/navigation/ladder.md",
+    ),
+    Declared(
+        "navigation/training-working",
+        "The working agent's training, laser and depth camera: return, outcomes, critic, noise",
         "notebooks/navigation/ladder.md",
     ),
     Declared(
@@ -56,12 +61,12 @@ FIGURES: tuple[Declared, ...] = (
     ),
     Declared(
         "navigation/trajectories",
-        "Paths of the trained laser policy in the 2-D world",
+        "Paths of the working agent's laser policy in the 2-D world",
         "notebooks/navigation/evaluation.md",
     ),
     Declared(
         "navigation/robustness",
-        "Success against sensor noise and observation latency",
+        "The working agent's success against sensor noise and observation latency",
         "notebooks/navigation/evaluation.md",
     ),
     Declared(

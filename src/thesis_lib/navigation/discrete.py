@@ -169,16 +169,15 @@ def grid_table(config: DiscreteRunConfig) -> list[dict[str, float]]:
 
 
 def headline(profile: str | None = None) -> dict[str, list[nav.Evaluation]]:
-    """Every agent the Part trains, on the same fixed E0 episodes: the main laser and depth runs (one
-    evaluation per seed), stable-baselines3's DDPG, every ablation but the baseline (the laser run
-    itself) and the DQN of C14. Here, in the last of the Part's experiment modules, because it gathers
-    them all (cached)."""
+    """Every agent the Part trains, on the same fixed E0 episodes: both agents' laser and depth runs
+    (one evaluation per seed), the reactive controller, stable-baselines3's DDPG, every ablation but
+    the baseline (the thesis-literal laser run itself) and the DQN of C14. Here, in the last of the
+    Part's experiment modules, because it gathers them all (cached)."""
     suites, ablations = nav.suites(profile), ab.ablations(profile)
-    groups = {
-        "laser": suites[("laser", "E0")],
-        "depth": suites[("depth", "E0")],
-        "SB3 DDPG": [nav.sb3_reference(profile).sb3.e0],
-    }
+    labels = [nav.agent_label(agent, sensor) for agent in nav.AGENTS for sensor in nav.SENSORS]
+    groups = {label: suites[(label, "E0")] for label in labels}
+    groups[nav.controller_label("laser")] = suites[(nav.controller_label("laser"), "E0")]
+    groups["SB3 DDPG"] = [nav.sb3_reference(profile).sb3.e0]
     groups.update(
         {
             name: evals

@@ -6,7 +6,11 @@ reconstructs (``../shared/specs/navigation.md`` sec. 5.5-5.7 and 8.1; every valu
 
 - :func:`train_run`: one DDPG run (Algorithm 1 of thesis 001) on ``thesis_lib/MaplessNav-v0`` with
   the laser or the depth camera, the budget of the profile, and a deterministic evaluation on fixed
-  episodes every ``eval_every`` steps (spec sec. 5.7);
+  episodes every ``eval_every`` steps (spec sec. 5.7); :func:`train_runs`: several seeds as one
+  batched model;
+- the Part's two trained agents (:data:`AGENTS`): ``working``, the last rung of the ladder from the
+  thesis's recipe to an agent that navigates (:data:`LADDER`, issue 19), which every page after the
+  ladder evaluates, and ``thesis``, the thesis's recipe as the book reconstructs it;
 - :func:`evaluate_run`: a trained actor, deterministic and in eval mode, on one evaluation suite
   (E0 nominal, E1 the "3-D dynamics" stand-in, E2 sensor realism, E3 the "real robot" stand-in,
   E4 larger arenas), 200 fixed-seed episodes each in the book profile;
@@ -161,10 +165,42 @@ def rung_config(profile: str | None = None, rung: str = WORKING, *, sensor: str 
     )
 
 
-def training_jobs(profile: str | None = None) -> list[tuple[RunConfig, int]]:
-    """The main training runs: each sensor under the profile's seeds."""
-    seeds = spawn_seeds(BASE_SEED, budget("navigation", profile)["seeds"])
-    return [(run_config(profile, sensor=sensor), seed) for sensor in SENSORS for seed in seeds]
+#: The Part's trained agents: ``working``, the ladder's last rung (:data:`WORKING`), trained over the
+#: profile's ``working_seeds``; ``thesis``, the thesis's recipe (:func:`run_config`), over its ``seeds``.
+AGENTS: tuple[str, ...] = ("working", "thesis")
+
+
+def _check_agent(agent: str) -> None:
+    if agent not in AGENTS:
+        raise ValueError(f"agent must be one of {AGENTS}, got {agent!r}")
+
+
+def agent_config(profile: str | None = None, agent: str = "working", *, sensor: str = "laser") -> RunConfig:
+    """The training run of ``agent`` (one of :data:`AGENTS`) with ``sensor`` under ``profile``."""
+    _check_agent(agent)
+    if agent == "working":
+        return rung_config(profile, WORKING, sensor=sensor)
+    return run_config(profile, sensor=sensor)
+
+
+def agent_seeds(profile: str | None = None, agent: str = "working") -> list[int]:
+    """The training seeds of ``agent`` under ``profile``."""
+    _check_agent(agent)
+    return spawn_seeds(
+        BASE_SEED, budget("navigation", profile)["working_seeds" if agent == "working" else "seeds"]
+    )
+
+
+def agent_label(agent: str, sensor: str) -> str:
+    """How figures and tables name ``agent`` trained with ``sensor``: "laser, working agent"."""
+    _check_agent(agent)
+    return f"{sensor}, {agent} agent"
+
+
+def training_jobs(profile: str | None = None, agent: str = "working") -> list[tuple[RunConfig, int]]:
+    """The training runs of ``agent``: each sensor under the agent's seeds."""
+    seeds = agent_seeds(profile, agent)
+    return [(agent_config(profile, agent, sensor=sensor), seed) for sensor in SENSORS for seed in seeds]
 
 
 # --- training ---------------------------------------------------------------------------------------
@@ -224,15 +260,47 @@ def trained_seeds(config: RunConfig, seeds: list[int], desc: str | None = None) 
     return run_jobs(train_run, [(config, seed) for seed in seeds], desc=desc or f"DDPG {config.label}")
 
 
+def training_calls(config: RunConfig, seeds: tuple[int, ...]) -> list[tuple]:
+    """The :func:`~thesis_lib.core.runner.warm_cache` calls that train ``config`` over ``seeds`` as
+    :func:`trained_seeds` does: one batched call where :func:`batchable`, else one call per seed."""
+    if batchable(config):
+        return [(train_runs, config, tuple(seeds))]
+    return [(train_run, config, s) for s in seeds]
+
+
 def trained(config: RunConfig, seed: int) -> TrainRun:
     """The run ``(config, seed)``, from the cache when it was computed before."""
     return run_jobs(train_run, [(config, seed)], n_jobs=1, desc=f"DDPG {config.label}")[0]
 
 
-def main_run(profile: str | None = None, sensor: str = "laser") -> TrainRun:
-    """The first seed's main training run of ``sensor`` under ``profile`` (cached)."""
-    config, seed = next(job for job in training_jobs(profile) if job[0].env.sensor == sensor)
+def trained_run(config: RunConfig, seed: int, batch: tuple[int, ...] = ()) -> TrainRun:
+    """The run ``(config, seed)`` (cached): from the batched job of the seeds ``batch`` when given."""
+    if batch:
+        return next(r for r in trained_seeds(config, list(batch)) if r.seed == seed)
     return trained(config, seed)
+
+
+def agent_runs(profile: str | None = None, agent: str = "working", sensor: str = "laser") -> list[TrainRun]:
+    """Every seed's training run of ``agent`` with ``sensor`` under ``profile`` (cached)."""
+    return trained_seeds(
+        agent_config(profile, agent, sensor=sensor),
+        agent_seeds(profile, agent),
+        desc=f"DDPG {agent_label(agent, sensor)}",
+    )
+
+
+def agent_calls(profile: str | None = None, agent: str = "working") -> list[tuple]:
+    """The :func:`~thesis_lib.core.runner.warm_cache` calls that train ``agent`` with both sensors."""
+    seeds = tuple(agent_seeds(profile, agent))
+    return [
+        c for sensor in SENSORS for c in training_calls(agent_config(profile, agent, sensor=sensor), seeds)
+    ]
+
+
+def main_run(profile: str | None = None, sensor: str = "laser") -> TrainRun:
+    """The first seed's run of the working agent with ``sensor`` under ``profile`` (cached): the agent
+    that the trajectories, the robustness sweeps and the deployment pages use."""
+    return agent_runs(profile, "working", sensor)[0]
 
 
 # --- evaluation -------------------------------------------------------------------------------------
@@ -353,35 +421,42 @@ class EvalJob:
 
 def evaluate_run(job: EvalJob, seed: int) -> Evaluation:
     """The trained actor of ``job.run`` on ``job.env``, deterministic and in eval mode (spec 3.4)."""
-    if job.batch:
-        run = next(r for r in trained_seeds(job.run, list(job.batch)) if r.seed == job.run_seed)
-    else:
-        run = trained(job.run, job.run_seed)
-    policy = run.result.policy()
+    policy = trained_run(job.run, job.run_seed, job.batch).result.policy()
     return evaluate_policy(policy, job.env, episodes=job.episodes, seed=seed)
 
 
-def suite_config(run: RunConfig, name: str) -> NavConfig:
-    """Suite ``name`` (spec sec. 8.1) for the sensor the run was trained with."""
-    return suite(name, sensor=run.env.sensor)
+def agent_eval_job(
+    profile: str | None, agent: str, sensor: str, seed: int, suite_name: str, env: NavConfig, episodes: int
+) -> EvalJob:
+    """The evaluation of ``agent``'s run of ``seed`` (with ``sensor``) on ``env``, named ``suite_name``."""
+    config = agent_config(profile, agent, sensor=sensor)
+    batch = tuple(agent_seeds(profile, agent)) if batchable(config) else ()
+    return EvalJob(config, seed, suite_name, env, episodes, batch)
 
 
-def evaluation_jobs(profile: str | None = None) -> list[tuple[EvalJob, int]]:
-    """Every main run on every suite, on the same fixed episodes."""
+def evaluation_jobs(profile: str | None = None) -> list[tuple[str, EvalJob, int]]:
+    """``(agent label, job, episode seed)``: every run of both agents on every suite, on the same
+    fixed episodes."""
     episodes = budget("navigation", profile)["suite_episodes"]
     return [
-        (EvalJob(run, seed, name, suite_config(run, name), episodes), EVAL_SEED)
-        for run, seed in training_jobs(profile)
+        (
+            agent_label(agent, sensor),
+            agent_eval_job(profile, agent, sensor, seed, name, suite(name, sensor=sensor), episodes),
+            EVAL_SEED,
+        )
+        for agent in AGENTS
+        for sensor in SENSORS
+        for seed in agent_seeds(profile, agent)
         for name in EVAL_SUITES
     ]
 
 
 def evaluations(profile: str | None = None) -> dict[tuple[str, str], list[Evaluation]]:
-    """``{(sensor, suite): [evaluation per seed]}`` for the main runs."""
+    """``{(agent label, suite): [evaluation per seed]}`` for both agents (:func:`agent_label`)."""
     jobs = evaluation_jobs(profile)
     return grouped(
-        [(job.run.label, job.suite) for job, _ in jobs],
-        run_jobs(evaluate_run, jobs, desc="evaluation suites"),
+        [(label, job.suite) for label, job, _ in jobs],
+        run_jobs(evaluate_run, [(job, seed) for _, job, seed in jobs], desc="evaluation suites"),
     )
 
 
@@ -522,15 +597,17 @@ def grouped(keys, results) -> dict:
     return table
 
 
-def main_runs(profile: str | None = None) -> dict[str, list[TrainRun]]:
-    """``{sensor: [run per seed]}`` of the main training runs."""
-    jobs = training_jobs(profile)
-    return grouped([config.label for config, _ in jobs], run_jobs(train_run, jobs, desc="DDPG main runs"))
+def training(profile: str | None = None, agent: str = "working") -> dict[str, TrainingCurves]:
+    """Figures R1-R6 of the spec (sec. 7; thesis sec. 5.2.6 is missing): ``agent``'s laser and depth
+    runs, by :func:`agent_label`."""
+    return {
+        agent_label(agent, sensor): training_curves(agent_runs(profile, agent, sensor)) for sensor in SENSORS
+    }
 
 
-def training(profile: str | None = None) -> dict[str, TrainingCurves]:
-    """Figures R1-R6 of the spec (sec. 7; thesis sec. 5.2.6 is missing): laser and depth runs."""
-    return {label: training_curves(runs) for label, runs in main_runs(profile).items()}
+def thesis_training(profile: str | None = None) -> dict[str, TrainingCurves]:
+    """:func:`training` of the thesis-literal agent."""
+    return training(profile, "thesis")
 
 
 # --- evaluation suites (R8), trajectories (R7), robustness (R9), larger arenas (R10) ---------------
@@ -542,13 +619,18 @@ def controller_run(env: NavConfig, episodes: int) -> Evaluation:
     return evaluate_policy(ReactiveController(env), env, episodes=episodes, seed=EVAL_SEED)
 
 
+def controller_label(sensor: str) -> str:
+    """How figures and tables name the reactive controller reading ``sensor``."""
+    return f"{sensor}, reactive controller"
+
+
 def suites(profile: str | None = None) -> dict[tuple[str, str], list[Evaluation]]:
-    """Figure R8 of the spec (thesis sec. 5.3.1 is missing): every main run on every suite, and the
-    reactive controller on the same episodes (keys ``("<sensor> controller", suite)``)."""
+    """Figure R8 of the spec (thesis sec. 5.3.1 is missing): every run of both agents on every suite,
+    and the reactive controller on the same episodes (keys ``(controller_label(sensor), suite)``)."""
     table = evaluations(profile)
     episodes = budget("navigation", profile)["suite_episodes"]
     jobs = [
-        (f"{sensor} controller", name, suite(name, sensor=sensor))
+        (controller_label(sensor), name, suite(name, sensor=sensor))
         for sensor in SENSORS
         for name in EVAL_SUITES
     ]
@@ -580,7 +662,8 @@ def timeout_kinds(evals: list[Evaluation]) -> dict[str, float]:
 
 @dataclass(frozen=True)
 class Behaviour:
-    """The E0 evaluations of the main runs by sensor, and the thresholds of :func:`timeout_kinds`."""
+    """The E0 evaluations of both agents' runs by :func:`agent_label`, and the thresholds of
+    :func:`timeout_kinds`."""
 
     groups: dict[str, list[Evaluation]]
     still: float = STILL
@@ -588,11 +671,12 @@ class Behaviour:
 
 
 def behaviour(profile: str | None = None) -> Behaviour:
-    """Each main run's E0 episodes (the suite evaluation, no new rollouts), by sensor: the mean
+    """Each run's E0 episodes (the suite evaluation, no new rollouts), by agent and sensor: the mean
     commands of every episode and how it ended, to see how an agent that does not reach the
     target fails."""
     table = evaluations(profile)
-    return Behaviour({sensor: table[(sensor, "E0")] for sensor in SENSORS})
+    labels = [agent_label(agent, sensor) for agent in AGENTS for sensor in SENSORS]
+    return Behaviour({label: table[(label, "E0")] for label in labels})
 
 
 @dataclass(frozen=True)
@@ -608,16 +692,19 @@ class Trajectory:
 
 @dataclass(frozen=True)
 class TrajectoryJob:
+    """The paths of run ``(run, run_seed)`` (of the batched job ``batch`` if not empty) on ``suite``."""
+
     run: RunConfig
     run_seed: int
     suite: str
     episodes: int
+    batch: tuple[int, ...] = ()
 
 
 def trajectory_run(job: TrajectoryJob, seed: int) -> list[Trajectory]:
     """The paths of the trained policy on the first ``episodes`` fixed episodes of ``job.suite``."""
-    policy = trained(job.run, job.run_seed).result.policy()
-    env = MaplessNavEnv(suite_config(job.run, job.suite))
+    policy = trained_run(job.run, job.run_seed, job.batch).result.policy()
+    env = MaplessNavEnv(suite(job.suite, sensor=job.run.env.sensor))
     paths = []
     for episode_seed in spawn_seeds(seed, job.episodes):
         obs, _ = env.reset(seed=episode_seed, options={"mode": "full"})
@@ -633,10 +720,15 @@ def trajectory_run(job: TrajectoryJob, seed: int) -> list[Trajectory]:
 
 
 def trajectories(profile: str | None = None, suite_name: str = "E0") -> list[Trajectory]:
-    """Figure R7 of the spec: the first laser run on six fixed episodes (the same as every suite's first)."""
-    config, seed = training_jobs(profile)[0]
+    """Figure R7 of the spec: the working agent's first laser run on six fixed episodes (the same as
+    every suite's first)."""
+    job = agent_eval_job(
+        profile, "working", "laser", agent_seeds(profile)[0], suite_name, suite(suite_name), 6
+    )
     return run_jobs(
-        trajectory_run, [(TrajectoryJob(config, seed, suite_name, 6), EVAL_SEED)], desc="trajectories"
+        trajectory_run,
+        [(TrajectoryJob(job.run, job.run_seed, suite_name, 6, job.batch), EVAL_SEED)],
+        desc="trajectories",
     )[0]
 
 
@@ -661,7 +753,7 @@ def noisy(config: NavConfig, scale: float) -> NavConfig:
 
 @dataclass(frozen=True)
 class Robustness:
-    """Success of the first laser run against sensor noise and against observation latency."""
+    """Success of the working agent's first laser run against sensor noise and observation latency."""
 
     noise_scales: tuple[float, ...]
     noise: list[Evaluation]
@@ -670,8 +762,9 @@ class Robustness:
 
 
 def robustness(profile: str | None = None) -> Robustness:
-    """Figure R9 of the spec: the first laser run, E0 layouts, one realism knob turned at a time."""
-    config, seed = training_jobs(profile)[0]
+    """Figure R9 of the spec: the working agent's first laser run, E0 layouts, one realism knob turned
+    at a time."""
+    seed = agent_seeds(profile)[0]
     episodes = budget("navigation", profile)["sweep_episodes"]
     e0 = suite("E0", sensor="laser")
     envs = [noisy(e0, k) for k in NOISE_SCALES] + [
@@ -680,7 +773,10 @@ def robustness(profile: str | None = None) -> Robustness:
     names = [f"noise x{k:g}" for k in NOISE_SCALES] + [f"latency {k}" for k in LATENCIES]
     results = run_jobs(
         evaluate_run,
-        [(EvalJob(config, seed, name, env, episodes), EVAL_SEED) for name, env in zip(names, envs)],
+        [
+            (agent_eval_job(profile, "working", "laser", seed, name, env, episodes), EVAL_SEED)
+            for name, env in zip(names, envs)
+        ],
         desc="robustness",
     )
     return Robustness(NOISE_SCALES, results[: len(NOISE_SCALES)], LATENCIES, results[len(NOISE_SCALES) :])
@@ -781,7 +877,8 @@ def sb3_config(profile: str | None = None) -> SB3Config:
 
 @dataclass(frozen=True)
 class Reference:
-    """The main laser runs and stable-baselines3's DDPG with the same budget, on the same E0 episodes."""
+    """The thesis-literal agent's laser runs and stable-baselines3's DDPG with the same budget, on the
+    same E0 episodes."""
 
     ours: TrainingCurves
     ours_e0: list[Evaluation]
@@ -792,12 +889,13 @@ class Reference:
 
 def sb3_reference(profile: str | None = None) -> Reference:
     sb3 = run_jobs(sb3_run, [(sb3_config(profile), BASE_SEED)], desc="SB3 DDPG")[0]
-    ours = training(profile)["laser"]
+    label = agent_label("thesis", "laser")
+    ours = training(profile, "thesis")[label]
     n_bins = len(ours.edges) - 1
     bins = np.clip(np.searchsorted(ours.edges, sb3.episodes["global_step"], side="left") - 1, 0, n_bins - 1)
     return Reference(
         ours,
-        evaluations(profile)[("laser", "E0")],
+        evaluations(profile)[(label, "E0")],
         sb3,
         _binned(bins, np.asarray(sb3.episodes["return"], float), n_bins),
         _binned(bins, (np.asarray(sb3.episodes["outcome"]) == "goal").astype(float), n_bins),

@@ -49,7 +49,7 @@ def ladder_jobs(
     jobs = []
     for rung in rungs:
         if rung == nav.RUNGS[0]:
-            jobs += [(rung, c, s) for c, s in nav.training_jobs(profile) if c.env.sensor == "laser"]
+            jobs += [(rung, c, s) for c, s in nav.training_jobs(profile, "thesis") if c.env.sensor == "laser"]
         else:
             config = nav.rung_config(profile, rung)
             jobs += [
@@ -60,9 +60,9 @@ def ladder_jobs(
 
 
 def depth_jobs(profile: str | None = None) -> list[tuple[nav.RunConfig, int]]:
-    """``(run config, seed)`` of the working recipe with the depth camera, over the working seeds."""
-    config = nav.rung_config(profile, nav.WORKING, sensor="depth")
-    return [(config, s) for s in spawn_seeds(nav.BASE_SEED, budget("navigation", profile)["working_seeds"])]
+    """``(run config, seed)`` of the working recipe with the depth camera, over the working seeds (the
+    working agent's depth runs)."""
+    return [(c, s) for c, s in nav.training_jobs(profile, "working") if c.env.sensor == "depth"]
 
 
 def _e0(profile: str | None, sensor: str = "laser") -> tuple[nav.NavConfig, int]:
@@ -84,14 +84,8 @@ def training_calls(profile: str | None, rungs: tuple[str, ...]) -> list[tuple]:
     calls = []
     for rung in rungs:
         jobs = ladder_jobs(profile, (rung,))
-        calls += _training_calls(jobs[0][1], tuple(s for _, _, s in jobs))
+        calls += nav.training_calls(jobs[0][1], tuple(s for _, _, s in jobs))
     return calls
-
-
-def _training_calls(config: nav.RunConfig, seeds: tuple[int, ...]) -> list[tuple]:
-    if nav.batchable(config):
-        return [(nav.train_runs, config, seeds)]
-    return [(nav.train_run, config, s) for s in seeds]
 
 
 def _trained(profile: str | None, rungs: tuple[str, ...]) -> tuple[dict, dict]:
@@ -201,7 +195,7 @@ def precompute_calls(profile: str | None = None) -> tuple[list[tuple], list[tupl
     rungs = live_rungs(profile)
     training = training_calls(profile, tuple(r for r in rungs if r != nav.RUNGS[0]))
     depth = depth_jobs(profile)
-    training += _training_calls(depth[0][0], tuple(s for _, s in depth))
+    training += nav.training_calls(depth[0][0], tuple(s for _, s in depth))
     evaluation = [(nav.evaluate_run, job, seed) for _, (job, seed) in evaluation_jobs(profile, rungs)]
     evaluation += [(nav.evaluate_run, job, seed) for job, seed in depth_evaluation_jobs(profile)]
     return training, evaluation

@@ -20,14 +20,14 @@ from thesis_lib.navigation.experiments import (
     BASE_SEED,
     SENSORS,
     Evaluation,
+    agent_calls,
+    agent_label,
     evaluate_run,
     evaluation_jobs,
     evaluations,
     sb3_config,
     sb3_run,
-    train_run,
     training,
-    training_jobs,
 )
 
 # --- the whole Part, precomputed ---------------------------------------------------------------------
@@ -36,22 +36,23 @@ from thesis_lib.navigation.experiments import (
 def precompute(profile: str | None = None) -> int:
     """Train every agent of the Part side by side (one process per core) and cache the runs.
 
-    Longest first: the working agent and the other rungs of the ladder the profile trains, the wider
-    ablation, the main runs, the other ablations, stable-baselines3, the
+    Longest first: the working agent (laser and depth) and the other rungs of the ladder the profile
+    trains, the wider ablation, the thesis-literal agent, the other ablations, stable-baselines3, the
     discrete-action DQN of C14; then the evaluations. Returns how many runs were computed.
     """
     ablation_calls = navigation_ablation.precompute_calls(profile)
     ladder_training, ladder_evaluations = navigation_ladder.precompute_calls(profile)
     calls = [
+        *agent_calls(profile, "working"),
         *ladder_training,
         *ablation_calls[:1],
-        *((train_run, c, s) for c, s in training_jobs(profile)),
+        *agent_calls(profile, "thesis"),
         *ablation_calls[1:],
         (sb3_run, sb3_config(profile), BASE_SEED),
         *((navigation_discrete.dqn_run, c, s) for c, s in navigation_discrete.jobs(profile)),
     ]
     done = warm_cache(calls, desc="Part II training")
-    eval_calls = [(evaluate_run, job, seed) for job, seed in evaluation_jobs(profile)]
+    eval_calls = [(evaluate_run, job, seed) for _, job, seed in evaluation_jobs(profile)]
     eval_calls += [
         (evaluate_run, job, seed) for _, (job, seed) in navigation_ablation.evaluation_jobs(profile)
     ]
@@ -97,7 +98,7 @@ NO_MARGIN = "no margin: any difference in the claimed direction counts (a choice
 C1_TOTALS = (1_386_798, 1_492_369)
 C1_TOLERANCE = (
     f"exact: the totals must equal {C1_TOTALS[0]:,} / {C1_TOTALS[1]:,} (integer counts, so no margin; the "
-    "spec's count, the thesis's table being missing), and every main run's last critic loss must be finite"
+    "spec's count, the thesis's table being missing), and every thesis-literal run's last critic loss must be finite"
 )
 
 
@@ -349,7 +350,8 @@ def c12_verdict(m: dict) -> Verdict:
 def c12_text(m: dict) -> str:
     p99 = ", ".join(f"{engine} {ms:.2f} ms" for engine, ms in m["p99_ms"].items())
     return (
-        f"ONNX parity {m['parity_max']:.1e} (float32 rounding of torch itself {m['noise_floor']:.1e}); fp16 "
+        f"working agent (laser, first seed): ONNX parity {m['parity_max']:.1e} (float32 rounding of torch "
+        f"itself {m['noise_floor']:.1e}); fp16 "
         f"max action change {m['fp16_max_deviation']:.1e}, E0 success {m['success_torch']:.0%} (torch) / "
         f"{m['success_onnx']:.0%} (ONNX) / {m['success_fp16']:.0%} (fp16) over {m['episodes']} episodes; "
         f"p99 {p99}"
@@ -442,17 +444,20 @@ def not_run_record(names: tuple[str, ...], profile: str, **kwargs) -> ClaimRecor
 def claims(profile: str | None = None) -> list[ClaimRecord]:
     """Claims C1-C15 of thesis 001 (spec sec. 9), measured under ``profile``."""
     profile = current_profile(profile)
-    curves, table = training(profile), evaluations(profile)
+    thesis, table = training(profile, "thesis"), evaluations(profile)
     abl, early = ab.ablations(profile), ab.early_exploration(profile)
     discrete = navigation_discrete.discrete_runs(profile)
-    n_seeds, n_ablation = len(curves["laser"].seeds), len(abl.evals[("baseline", "E0")])
+    thesis_laser = thesis[agent_label("thesis", "laser")]
+    n_seeds, n_ablation = len(thesis_laser.seeds), len(abl.evals[("baseline", "E0")])
     counts = (parameter_counts(Actor(NetConfig()))[2], parameter_counts(Critic(NetConfig()))[2])
-    finite = all(np.isfinite(c.values["critic_loss"][:, -1]).all() for c in curves.values())
+    finite = all(np.isfinite(c.values["critic_loss"][:, -1]).all() for c in thesis.values())
 
     def learned(sensor: str) -> tuple[float, float, float]:
-        c = curves[sensor]
+        """C2 / C3's measure, on the thesis-literal agent with ``sensor``."""
+        label = agent_label("thesis", sensor)
+        c = thesis[label]
         return (
-            _success(table[(sensor, "E0")]),
+            _success(table[(label, "E0")]),
             float(c.eval_success[:, 0].mean()),
             float(c.eval_success[:, -1].mean()),
         )
@@ -467,17 +472,19 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         return _mean([r.rate("timeout") for r in early[rule]])
 
     template, mu0 = "template, µ_v = 0.5 (Table 5.1)", "template, µ_v = 0"
-    eps_last = float(np.mean(curves["laser"].values["epsilon"][:, -1]))
+    eps_last = float(np.mean(thesis_laser.values["epsilon"][:, -1]))
     e4 = {
         name: _mean([_success(abl.evals[(name, s)]) for s in ("E4-40", "E4-60")])
         for name in ("baseline", "raw distance")
     }
+    working = {sensor: agent_label("working", sensor) for sensor in SENSORS}
     unsensed = {
-        sensor: _mean([e.unsensed.mean() for s in ("E0", "E1") for e in table[(sensor, s)]])
-        for sensor in SENSORS
+        sensor: _mean([e.unsensed.mean() for s in ("E0", "E1") for e in table[(label, s)]])
+        for sensor, label in working.items()
     }
     transfer = {
-        s: _mean([_success(table[(sensor, s)]) for sensor in SENSORS]) for s in ("E0", "E1", "E2", "E3")
+        s: _mean([_success(table[(label, s)]) for label in working.values()])
+        for s in ("E0", "E1", "E2", "E3")
     }
     c12 = navigation_deploy.c12(profile)
     steps_ladder = navigation_ladder.ladder(profile)
@@ -565,8 +572,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             predicate=learned_verdict,
             tolerance=learned_tolerance("depth agent"),
             fmt=lambda m: (
-                f"depth E0 success {m[0]:.0%} (laser {learned('laser')[0]:.0%}); evaluation goal rate "
-                f"{m[1]:.0%} -> {m[2]:.0%}"
+                f"thesis-literal depth agent: E0 success {m[0]:.0%} (laser {learned('laser')[0]:.0%}); "
+                f"evaluation goal rate {m[1]:.0%} -> {m[2]:.0%}"
             ),
         ),
         judge(
@@ -612,13 +619,14 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             thesis_value=None,
             measured=(
                 eps_last,
-                float(np.mean(curves["laser"].values["mean_abs_noise"][:, 0])),
-                float(np.mean(curves["laser"].values["mean_abs_noise"][:, -1])),
+                float(np.mean(thesis_laser.values["mean_abs_noise"][:, 0])),
+                float(np.mean(thesis_laser.values["mean_abs_noise"][:, -1])),
             ),
             predicate=c5_verdict,
             tolerance=C5_TOLERANCE,
             fmt=lambda m: (
-                f"epsilon at the last episodes {m[0]:.2f}; mean |a - mu(s)| {m[1]:.2f} -> {m[2]:.2f}"
+                f"thesis-literal laser agent: epsilon at the last episodes {m[0]:.2f}; mean |a - mu(s)| "
+                f"{m[1]:.2f} -> {m[2]:.2f}"
             ),
         ),
         judge(
@@ -703,7 +711,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             predicate=c10_verdict,
             tolerance=C10_TOLERANCE,
             fmt=lambda m: (
-                f"episodes with an unsensed contact on E0 and E1: laser {m[0]:.1%}, depth {m[1]:.1%}"
+                f"working agent, episodes with an unsensed contact on E0 and E1: laser {m[0]:.1%}, depth "
+                f"{m[1]:.1%}"
             ),
         ),
         judge(
@@ -717,7 +726,8 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             predicate=c11_verdict,
             tolerance=C11_TOLERANCE,
             fmt=lambda m: (
-                f"success (laser and depth, mean) E0 {m[0]:.0%}, E1 {m[1]:.0%}, E2 {m[2]:.0%}, E3 {m[3]:.0%}"
+                f"working agent, success (laser and depth, mean) E0 {m[0]:.0%}, E1 {m[1]:.0%}, "
+                f"E2 {m[2]:.0%}, E3 {m[3]:.0%}"
             ),
         ),
         judge(

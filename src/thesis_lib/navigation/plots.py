@@ -30,13 +30,19 @@ OUTCOME_COLOURS = {"goal": "#009E73", "collision": "#D55E00", "timeout": "#99999
 SENSOR_STYLE = {"laser": "-", "depth": "--"}
 
 
+def _sensor_style(label: str) -> str:
+    """The line style of the sensor that ``label`` names first ("depth, working agent": dashed)."""
+    return next((style for sensor, style in SENSOR_STYLE.items() if label.startswith(sensor)), "-")
+
+
 def plot_training(curves: dict[str, Any]) -> plt.Figure:
-    """R1-R6: return, outcome rates, evaluation success, critic, episode length, noise, per sensor."""
+    """R1-R6: return, outcome rates, evaluation success, critic, episode length, noise, per run label
+    (laser solid, depth dashed)."""
     use_style()
     fig, axes = plt.subplots(2, 3, figsize=(12, 6.5))
     (ret, rates, evals), (critic, steps, noise) = axes
     for label, c in curves.items():
-        x, ls = c.centres / 1000, SENSOR_STYLE.get(label, "-")
+        x, ls = c.centres / 1000, _sensor_style(label)
         band(ret, x, c.values["return"], label=label, linestyle=ls)
         for outcome, colour in OUTCOME_COLOURS.items():
             band(rates, x, c.rates[outcome], label=f"{label}: {outcome}", color=colour, linestyle=ls)
@@ -134,7 +140,7 @@ def plot_suites(table: dict[tuple[str, str], list[Any]]) -> plt.Figure:
     for ax, label in zip(axes.flat, groups):
         _outcome_bars(ax, suites, {name: table[(label, name)] for name in suites})
         n = len(table[(label, suites[0])])
-        ax.set_title(label if label.endswith("controller") else f"{label} agents ({n} seeds)")
+        ax.set_title(label if label.endswith("controller") else f"{label} ({n} seed{'s' if n != 1 else ''})")
         ax.legend(fontsize=8)
     for ax in list(axes.flat)[len(groups) :]:
         ax.set_visible(False)
@@ -146,10 +152,12 @@ def plot_behaviour(data: Any) -> plt.Figure:
     dashed lines at the thresholds (``data.still``, ``data.circling``) that name a time-out "stayed
     in place" and "circled"."""
     use_style()
+    cols = min(2, len(data.groups))
+    rows = -(-len(data.groups) // cols)
     fig, axes = plt.subplots(
-        1, len(data.groups), figsize=(5.2 * len(data.groups), 4), sharey=True, squeeze=False
+        rows, cols, figsize=(5.2 * cols, 4 * rows), sharex=True, sharey=True, squeeze=False
     )
-    for ax, (sensor, evals) in zip(axes[0], data.groups.items()):
+    for ax, (label, evals) in zip(axes.flat, data.groups.items()):
         for outcome, colour in OUTCOME_COLOURS.items():
             x = np.concatenate([e.mean_linear[e.outcome == outcome] for e in evals])
             y = np.concatenate([e.mean_turn[e.outcome == outcome] for e in evals])
@@ -159,11 +167,15 @@ def plot_behaviour(data: Any) -> plt.Figure:
         ax.set(
             xlim=(-0.02, 1.02),
             ylim=(-0.02, 1.02),
-            xlabel="mean linear command (of v_max)",
-            title=f"{sensor} agents, E0 ({len(evals)} seed{'s' if len(evals) != 1 else ''})",
+            title=f"{label}, E0 ({len(evals)} seed{'s' if len(evals) != 1 else ''})",
         )
         ax.legend(loc="best", fontsize=8)  # the dots may fill any corner
-    axes[0, 0].set_ylabel("mean |angular command| (of omega_max)")
+    for ax in axes[-1]:
+        ax.set_xlabel("mean linear command (of v_max)")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("mean |angular command| (of omega_max)")
+    for ax in list(axes.flat)[len(data.groups) :]:
+        ax.set_visible(False)
     return fig
 
 
@@ -338,7 +350,8 @@ register_figure("navigation/reward", compute=world.reward, plot=plots_world.plot
 register_figure("navigation/fig-5.3", compute=world.fig_5_3, plot=plots_world.plot_network)
 register_figure("navigation/fig-5.4", compute=world.fig_5_4, plot=plots_world.plot_network)
 register_figure("navigation/table-5.1", compute=world.table_5_1, plot=plots_world.plot_noise)
-register_figure("navigation/training", compute=experiments.training, plot=plot_training)
+register_figure("navigation/training", compute=experiments.thesis_training, plot=plot_training)
+register_figure("navigation/training-working", compute=experiments.training, plot=plot_training)
 register_figure("navigation/suites", compute=experiments.suites, plot=plot_suites)
 register_figure("navigation/behaviour", compute=experiments.behaviour, plot=plot_behaviour)
 register_figure("navigation/trajectories", compute=experiments.trajectories, plot=plot_trajectories)
