@@ -98,7 +98,8 @@ NO_MARGIN = "no margin: any difference in the claimed direction counts (a choice
 C1_TOTALS = (1_386_798, 1_492_369)
 C1_TOLERANCE = (
     f"exact: the totals must equal {C1_TOTALS[0]:,} / {C1_TOTALS[1]:,} (integer counts, so no margin; the "
-    "spec's count, the thesis's table being missing), and every thesis-literal run's last critic loss must be finite"
+    "spec's count, the thesis's table being missing), and every thesis-literal run's last critic loss must "
+    "be finite"
 )
 
 
