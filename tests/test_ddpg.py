@@ -479,3 +479,20 @@ def test_sb3_reference_smoke(algo):
     actions = pickle.loads(pickle.dumps(result)).policy()(obs)
     assert actions.shape == (6, 2) and np.all(actions >= BOX.low) and np.all(actions <= BOX.high)
     np.testing.assert_array_equal(actions, result.policy()(obs))
+
+
+def test_sb3_takes_several_gradient_steps_per_env_step_and_refuses_none():
+    # one SB3 update per gradient step: the logged count follows gradient_steps, the env steps stay the same
+    result = train_sb3(
+        TargetEnv(),
+        algo="td3",
+        total_steps=120,
+        width=16,
+        seed=0,
+        learning_starts=50,
+        batch_size=16,
+        gradient_steps=2,
+    )
+    assert result.episodes["global_step"][-1] == 120
+    with pytest.raises(ValueError, match="gradient_steps must be an integer >= 1"):
+        train_sb3(TargetEnv(), algo="td3", total_steps=10, width=16, seed=0, gradient_steps=0)

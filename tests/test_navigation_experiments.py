@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from thesis_lib.core.claims import Verdict
+from thesis_lib.core.profiles import budget
 from thesis_lib.navigation import ablation as ab
 from thesis_lib.navigation import discrete as nd
 from thesis_lib.navigation import experiments as nav
@@ -246,3 +247,36 @@ def test_success_claims_of_one_seed_are_decided_only_by_disjoint_intervals():
         ledger.separated_text((quarter, three))
         == "23% (16%-32%) vs 3% (1%-8%); the 95% intervals are disjoint"
     )
+
+
+def test_sb3_td3_reference_has_the_working_agents_env_budget_and_learner():
+    working = nav.agent_config("smoke", "working")
+    td3 = nav.sb3_td3_config("smoke")
+    assert td3.algo == "td3" and td3.env == working.env
+    assert (td3.total_steps, td3.width, td3.batch_size, td3.learning_starts) == (
+        working.agent.total_steps,
+        working.agent.net.width,
+        working.agent.batch_size,
+        working.agent.warmup,
+    )
+    assert (td3.tau, td3.learning_rate, td3.gradient_steps) == (
+        working.agent.tau,
+        working.agent.critic_lr,
+        working.agent.updates_per_step,
+    ) and working.agent.actor_lr == working.agent.critic_lr  # SB3 has one learning rate
+    assert working.agent.net.mlp_layers == 2  # SB3's MLPs have two hidden layers
+
+
+def test_agents_and_their_runs():
+    assert nav.agent_label("thesis", "depth") == "depth, thesis agent"
+    with pytest.raises(ValueError, match="agent must be one of"):
+        nav.agent_config("smoke", "sb3")
+    assert nav.agent_config("smoke", "thesis") == nav.run_config("smoke")
+    assert nav.agent_config("smoke", "working", sensor="depth") == nav.rung_config(
+        "smoke", nav.WORKING, sensor="depth"
+    )
+    assert len(nav.agent_seeds("smoke", "working")) == budget("navigation", "smoke")["working_seeds"]
+    # the working agent trains its seeds as one batched model, the thesis's networks one run per seed
+    calls = nav.agent_calls("smoke", "working")
+    assert [fn for fn, _, _ in calls] == [nav.train_runs] * len(nav.SENSORS)
+    assert {fn for fn, _, _ in nav.agent_calls("smoke", "thesis")} == {nav.train_run}

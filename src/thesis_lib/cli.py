@@ -28,7 +28,7 @@ from thesis_lib.core.profiles import PROFILES
 
 #: ``navigation evaluate``'s choices (thesis_lib.navigation.agents.AGENTS and env.SUITES; named here so
 #: that the command line imports no Part until a command needs one, which a test checks)
-NAV_AGENTS = ("working", "thesis", "heuristic", "sb3")
+NAV_AGENTS = ("working", "thesis", "heuristic", "sb3", "sb3-td3")
 NAV_SUITES = ("E0", "E1", "E2", "E3", "E4-40", "E4-60")
 
 

@@ -8,7 +8,10 @@ played, deterministically, on fixed-seed episodes of the suite:
   every training seed of the profile;
 - ``thesis``: the thesis's recipe as the book reconstructs it, every training seed of the profile;
 - ``heuristic``: the reactive controller (:mod:`thesis_lib.navigation.controller`), no training;
-- ``sb3``: stable-baselines3's DDPG with the thesis recipe's budget (the book's reference line; laser only).
+- ``sb3``: stable-baselines3's DDPG with the thesis recipe's budget (the reference beside the thesis-literal
+  agent; laser only);
+- ``sb3-td3``: stable-baselines3's TD3 with the working agent's env, budget and learner settings (the
+  reference beside the working agent; laser only).
 
 Rates are pooled over the seeds' episodes, each with its 95% Wilson interval.
 """
@@ -21,7 +24,9 @@ from thesis_lib.navigation import experiments as nav
 from thesis_lib.navigation.controller import ReactiveController
 from thesis_lib.navigation.env import SUITES, suite
 
-AGENTS: tuple[str, ...] = (*nav.AGENTS, "heuristic", "sb3")
+AGENTS: tuple[str, ...] = (*nav.AGENTS, "heuristic", "sb3", "sb3-td3")
+#: the stable-baselines3 agents and their configurations
+SB3_AGENTS = {"sb3": nav.sb3_config, "sb3-td3": nav.sb3_td3_config}
 
 
 def policies(
@@ -35,10 +40,11 @@ def policies(
         raise ValueError(f"sensor must be one of {', '.join(nav.SENSORS)}; got {sensor!r}")
     if agent == "heuristic":
         return [(None, ReactiveController(suite("E0", sensor=sensor)))]
-    if agent == "sb3":
+    if agent in SB3_AGENTS:
         if sensor != "laser":
-            raise ValueError("the sb3 reference is trained with the laser only; use --sensor laser")
-        run = nav.run_jobs(nav.sb3_run, [(nav.sb3_config(profile), nav.BASE_SEED)], desc="SB3 DDPG")[0]
+            raise ValueError(f"the {agent} reference is trained with the laser only; use --sensor laser")
+        config = SB3_AGENTS[agent](profile)
+        run = nav.run_jobs(nav.sb3_run, [(config, nav.BASE_SEED)], desc=f"SB3 {config.algo.upper()}")[0]
         return [(nav.BASE_SEED, run.result.policy())]
     return [(run.seed, run.result.policy()) for run in nav.agent_runs(profile, agent, sensor)]
 

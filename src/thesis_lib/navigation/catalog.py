@@ -50,6 +50,11 @@ FIGURES: tuple[Declared, ...] = (
         "notebooks/navigation/ladder.md",
     ),
     Declared(
+        "navigation/sb3-td3",
+        "The working agent against stable-baselines3's TD3 with the same env and budget",
+        "notebooks/navigation/ladder.md",
+    ),
+    Declared(
         "navigation/suites",
         "The trained agents on suites E0-E4: goal, collision and time-out rates",
         "notebooks/navigation/evaluation.md",

@@ -827,6 +827,24 @@ class SB3Config:
         integer=True,
         low=1,
     )
+    tau: float = setting(
+        1e-3,
+        "REC §5.5",
+        "soft target-update rate (the agent it is set beside)",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+    )
+    learning_rate: float = setting(
+        1e-3,
+        "EXT (SB3's default)",
+        "one learning rate for the actor and the critic",
+        low=0.0,
+        low_open=True,
+    )
+    gradient_steps: int = setting(
+        1, "THESIS Algorithm 1", "gradient updates after each env step", integer=True, low=1
+    )
 
     def __post_init__(self) -> None:
         validate(self)
@@ -855,6 +873,9 @@ def sb3_run(config: SB3Config, seed: int) -> SB3Run:
         seed=seed,
         learning_starts=config.learning_starts,
         batch_size=config.batch_size,
+        tau=config.tau,
+        learning_rate=config.learning_rate,
+        gradient_steps=config.gradient_steps,
     )
     e0 = evaluate_policy(
         result.policy(), suite("E0", sensor=config.env.sensor), episodes=config.eval_episodes, seed=EVAL_SEED
@@ -875,22 +896,43 @@ def sb3_config(profile: str | None = None) -> SB3Config:
     )
 
 
+def sb3_td3_config(profile: str | None = None) -> SB3Config:
+    """stable-baselines3's TD3 beside the working agent: its training world, env steps, width, batch,
+    warm-up, target-update rate, learning rate and updates per step (SB3's MLPs have two hidden layers,
+    as the working agent's)."""
+    working = agent_config(profile, "working").agent
+    return SB3Config(
+        env=agent_config(profile, "working").env,
+        algo="td3",
+        total_steps=working.total_steps,
+        width=working.net.width,
+        batch_size=working.batch_size,
+        learning_starts=working.warmup,
+        eval_episodes=budget("navigation", profile)["suite_episodes"],
+        tau=working.tau,
+        learning_rate=working.critic_lr,
+        gradient_steps=working.updates_per_step,
+    )
+
+
 @dataclass(frozen=True)
 class Reference:
-    """The thesis-literal agent's laser runs and stable-baselines3's DDPG with the same budget, on the
-    same E0 episodes."""
+    """One of the Part's agents (laser runs) and stable-baselines3's run with the same env and budget,
+    on the same E0 episodes; ``ours_label`` and ``sb3_label`` name them in the figure."""
 
     ours: TrainingCurves
     ours_e0: list[Evaluation]
     sb3: SB3Run
     sb3_binned_return: np.ndarray
     sb3_binned_goal: np.ndarray
+    ours_label: str
+    sb3_label: str
 
 
-def sb3_reference(profile: str | None = None) -> Reference:
-    sb3 = run_jobs(sb3_run, [(sb3_config(profile), BASE_SEED)], desc="SB3 DDPG")[0]
-    label = agent_label("thesis", "laser")
-    ours = training(profile, "thesis")[label]
+def _reference(profile: str | None, agent: str, config: SB3Config, labels: tuple[str, str]) -> Reference:
+    sb3 = run_jobs(sb3_run, [(config, BASE_SEED)], desc=f"SB3 {config.algo.upper()}")[0]
+    label = agent_label(agent, "laser")
+    ours = training(profile, agent)[label]
     n_bins = len(ours.edges) - 1
     bins = np.clip(np.searchsorted(ours.edges, sb3.episodes["global_step"], side="left") - 1, 0, n_bins - 1)
     return Reference(
@@ -899,4 +941,17 @@ def sb3_reference(profile: str | None = None) -> Reference:
         sb3,
         _binned(bins, np.asarray(sb3.episodes["return"], float), n_bins),
         _binned(bins, (np.asarray(sb3.episodes["outcome"]) == "goal").astype(float), n_bins),
+        *labels,
     )
+
+
+def sb3_reference(profile: str | None = None) -> Reference:
+    """The thesis-literal agent beside stable-baselines3's DDPG with the same budget."""
+    labels = ("thesis_lib DDPG, thesis recipe (Figs 5.3-5.4 nets)", "stable-baselines3 DDPG (MLP)")
+    return _reference(profile, "thesis", sb3_config(profile), labels)
+
+
+def sb3_td3_reference(profile: str | None = None) -> Reference:
+    """The working agent beside stable-baselines3's TD3 with its env, budget and learner settings."""
+    labels = ("thesis_lib, working agent", "stable-baselines3 TD3")
+    return _reference(profile, "working", sb3_td3_config(profile), labels)

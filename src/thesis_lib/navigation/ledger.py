@@ -27,6 +27,7 @@ from thesis_lib.navigation.experiments import (
     evaluations,
     sb3_config,
     sb3_run,
+    sb3_td3_config,
     training,
 )
 
@@ -36,14 +37,16 @@ from thesis_lib.navigation.experiments import (
 def precompute(profile: str | None = None) -> int:
     """Train every agent of the Part side by side (one process per core) and cache the runs.
 
-    Longest first: the working agent (laser and depth) and the other rungs of the ladder the profile
-    trains, the wider ablation, the thesis-literal agent, the other ablations, stable-baselines3, the
-    discrete-action DQN of C14; then the evaluations. Returns how many runs were computed.
+    Longest first: the working agent (laser and depth), stable-baselines3's TD3 beside it, the other
+    rungs of the ladder the profile trains, the wider ablation, the thesis-literal agent, the other
+    ablations, stable-baselines3's DDPG, the discrete-action DQN of C14; then the evaluations. Returns
+    how many runs were computed.
     """
     ablation_calls = navigation_ablation.precompute_calls(profile)
     ladder_training, ladder_evaluations = navigation_ladder.precompute_calls(profile)
     calls = [
         *agent_calls(profile, "working"),
+        (sb3_run, sb3_td3_config(profile), BASE_SEED),
         *ladder_training,
         *ablation_calls[:1],
         *agent_calls(profile, "thesis"),

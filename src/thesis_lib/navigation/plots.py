@@ -227,14 +227,14 @@ def plot_robustness(data: Any) -> plt.Figure:
 
 
 def plot_reference(ref: Any) -> plt.Figure:
-    """Our DDPG against stable-baselines3's: training return and goal rate, and E0 outcomes."""
+    """One of our agents against stable-baselines3's: training return and goal rate, and E0 outcomes."""
     use_style()
     fig, (ret, goal, bars) = plt.subplots(1, 3, figsize=(12, 3.8))
     x = ref.ours.centres / 1000
-    band(ret, x, ref.ours.values["return"], label="thesis_lib DDPG (Figs 5.3-5.4 nets)")
-    ret.plot(x, ref.sb3_binned_return, label="stable-baselines3 DDPG (MLP)")
-    band(goal, x, ref.ours.rates["goal"], label="thesis_lib DDPG")
-    goal.plot(x, ref.sb3_binned_goal, label="stable-baselines3 DDPG")
+    band(ret, x, ref.ours.values["return"], label=ref.ours_label)
+    ret.plot(x, ref.sb3_binned_return, label=ref.sb3_label)
+    band(goal, x, ref.ours.rates["goal"], label=ref.ours_label)
+    goal.plot(x, ref.sb3_binned_goal, label=ref.sb3_label)
     ret.set(xlabel="env steps (thousands)", ylabel="return per training episode")
     goal.set(xlabel="env steps (thousands)", ylabel="goal rate of training episodes", ylim=(-0.02, 1.02))
     _outcome_bars(bars, ["thesis_lib", "SB3"], {"thesis_lib": ref.ours_e0, "SB3": [ref.sb3.e0]})
@@ -357,6 +357,7 @@ register_figure("navigation/behaviour", compute=experiments.behaviour, plot=plot
 register_figure("navigation/trajectories", compute=experiments.trajectories, plot=plot_trajectories)
 register_figure("navigation/robustness", compute=experiments.robustness, plot=plot_robustness)
 register_figure("navigation/sb3-reference", compute=experiments.sb3_reference, plot=plot_reference)
+register_figure("navigation/sb3-td3", compute=experiments.sb3_td3_reference, plot=plot_reference)
 register_figure("navigation/ablations", compute=ablation.ablations, plot=plot_ablations)
 register_figure(
     "navigation/early-exploration", compute=ablation.early_exploration, plot=plot_early_exploration

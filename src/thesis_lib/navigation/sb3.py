@@ -151,6 +151,7 @@ def train_sb3(
     tau: float = 1e-3,
     learning_rate: float = 1e-3,
     buffer_size: int = 100_000,
+    gradient_steps: int = 1,
 ) -> SB3Result:
     """Train SB3's DDPG or TD3 on ``env`` and return its episode log and deterministic policy.
 
@@ -169,6 +170,9 @@ def train_sb3(
         SB3's seed (torch, numpy, the env and the action space). Torch runs on one thread.
     learning_starts, batch_size, gamma, tau, learning_rate, buffer_size
         Passed to SB3 (see the module docstring for the defaults' sources).
+    gradient_steps
+        Gradient updates after each env step (SB3's ``gradient_steps`` with ``train_freq=1``; 1 is
+        Algorithm 1's, 2 the working agent's replay ratio).
     """
     from stable_baselines3 import DDPG, TD3
     from stable_baselines3.common.logger import Logger
@@ -181,6 +185,7 @@ def train_sb3(
         ("width", width),
         ("batch_size", batch_size),
         ("buffer_size", buffer_size),
+        ("gradient_steps", gradient_steps),
     ):
         if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= 1):
             raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
@@ -214,7 +219,7 @@ def train_sb3(
         tau=float(tau),
         gamma=float(gamma),
         train_freq=1,
-        gradient_steps=1,
+        gradient_steps=int(gradient_steps),
         action_noise=NormalActionNoise(np.zeros(2), sigma_scaled),
         policy_kwargs=dict(net_arch=dict(pi=[int(width)] * 2, qf=[int(width)] * 2)),
         seed=int(seed),
