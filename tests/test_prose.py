@@ -1,5 +1,6 @@
-"""Computed prose (issue 20): no number with a unit in a notebook's text unless it is glued from a run
-(``{glue:text}``) or quoted from a thesis (``{thesis}``); and :func:`thesis_lib.core.prose.premise`."""
+"""Computed prose (issue 20): no number with a unit in a notebook's text or figure captions unless it is
+glued from a run (``{glue:text}``) or quoted from a thesis (``{thesis}``); and
+:func:`thesis_lib.core.prose.premise`."""
 
 import re
 
@@ -55,10 +56,17 @@ def test_the_detector_sees_typed_numbers_and_nothing_else():
     assert typed_numbers(clean) == []
 
 
+def prose(cell) -> str:
+    """What a reader reads of ``cell``: a markdown cell's text, a code cell's figure caption."""
+    if cell.cell_type == "markdown":
+        return cell.source
+    return str(cell.metadata.get("mystnb", {}).get("figure", {}).get("caption", ""))
+
+
 @pytest.mark.parametrize("entry", NOTEBOOKS)
 def test_no_number_of_a_run_is_typed_into_the_prose(entry):
     notebook = jupytext.read(ROOT / f"{entry}.md")
-    typed = [n for cell in notebook.cells if cell.cell_type == "markdown" for n in typed_numbers(cell.source)]
+    typed = [n for cell in notebook.cells for n in typed_numbers(prose(cell))]
     assert not typed, (
         f"{entry}: glue these from the cell that computes them, or quote the thesis with {{thesis}}: {typed}"
     )
