@@ -12,6 +12,7 @@ from thesis_lib.highway import experiments as highway
 from thesis_lib.highway import scale as highway_scale
 from thesis_lib.navigation import ablation as ab
 from thesis_lib.navigation import experiments as nav
+from thesis_lib.navigation import ladder as nl
 
 
 @dataclasses.dataclass(frozen=True)
@@ -121,7 +122,7 @@ def test_every_stored_run_matches_the_configuration_the_library_runs_now():
     assert (
         set(references.STORED)
         == set(book.stored_runs())
-        == {highway_scale.REFERENCE, highway_scale.SEEDS_REFERENCE, ab.STORED_ABLATIONS}
+        == {highway_scale.REFERENCE, highway_scale.SEEDS_REFERENCE, ab.STORED_ABLATIONS, nl.STORED_LADDER}
     )
     for name in references.STORED:
         run = references.load(name)  # raises StaleReference otherwise
@@ -173,6 +174,19 @@ def test_the_book_profile_reads_the_ablations_it_does_not_train_from_the_stored_
     assert ("contact termination", "E1") in results.evals and "stored run" in results.provenance
     episodes = {len(e.outcome) for name in ab.stored_names() for e in results.evals[(name, "E0")]}
     assert episodes == {ab.budget("navigation", "book")["sweep_episodes"]}
+
+
+def test_the_book_profile_reads_the_ladders_middle_rungs_from_the_stored_run():
+    # the book profile trains the thesis's runs and the working agent, and reads the six rungs between
+    assert nl.live_rungs("book") == (nav.RUNGS[0], nav.WORKING) and nl.live_rungs("smoke") == nav.RUNGS
+    assert nl.STORED_RUNGS == nav.RUNGS[1:-1]
+    curves, evals = nl._from_stored(references.load(nl.STORED_LADDER))
+    assert tuple(curves) == tuple(evals) == nl.STORED_RUNGS
+    b = nav.budget("navigation", "book")
+    for rung in nl.STORED_RUNGS:
+        assert len(evals[rung]) == curves[rung].success.shape[0] == b["working_seeds"]
+        assert {len(e.outcome) for e in evals[rung]} == {b["suite_episodes"]}
+        assert curves[rung].steps[-1] == b["working_steps"]
 
 
 def test_the_stored_seeds_run_the_whole_experiment_at_the_book_protocol():
