@@ -332,9 +332,12 @@ def plot_ladder(data: Any) -> plt.Figure:
     bars.set_xticks(np.arange(len(names)), names, rotation=25, ha="right", fontsize=8)
     bars.set(ylim=(0, 1.05), ylabel="fraction of E0 episodes", title="each rung adds one change")
     bars.legend(fontsize=8, loc="upper left")
-    for rung in data.rungs:
+    colours = plt.cm.tab10(np.arange(len(data.rungs)) % 10)  # one colour per rung: the style cycles fewer
+    for rung, colour in zip(data.rungs, colours):
         c = data.curves[rung]
-        curves.plot(c.steps / 1000, c.success.mean(axis=0), marker="o", markersize=3, label=rung)
+        curves.plot(
+            c.steps / 1000, c.success.mean(axis=0), marker="o", markersize=3, label=rung, color=colour
+        )
     curves.axhline(controller, color="k", lw=1, ls="--")
     curves.set(xlabel="env steps (thousands)", ylabel="evaluation goal rate", ylim=(-0.02, 1.02))
     curves.set_title("while training (mean over seeds)")
