@@ -24,7 +24,6 @@ import numpy as np
 from thesis_lib.core.profiles import budget, current_profile
 from thesis_lib.core.references import StoredRun, load, register_stored
 from thesis_lib.core.runner import run_jobs, warm_cache
-from thesis_lib.core.seeding import spawn_seeds
 from thesis_lib.navigation import experiments as nav
 from thesis_lib.navigation.controller import ReactiveController
 from thesis_lib.navigation.env import suite
@@ -52,10 +51,7 @@ def ladder_jobs(
             jobs += [(rung, c, s) for c, s in nav.training_jobs(profile, "thesis") if c.env.sensor == "laser"]
         else:
             config = nav.rung_config(profile, rung)
-            jobs += [
-                (rung, config, s)
-                for s in spawn_seeds(nav.BASE_SEED, budget("navigation", profile)["working_seeds"])
-            ]
+            jobs += [(rung, config, s) for s in nav.agent_seeds(profile, "working")]
     return jobs
 
 
@@ -114,9 +110,10 @@ def evaluation_jobs(profile: str | None, rungs: tuple[str, ...]) -> list[tuple[s
 def depth_evaluation_jobs(profile: str | None) -> list[tuple[nav.EvalJob, int]]:
     """``(E0 evaluation job with the depth camera, episode seed)`` for every seed of :data:`DEPTH`."""
     env, episodes = _e0(profile, "depth")
-    jobs = depth_jobs(profile)
-    seeds = tuple(s for _, s in jobs)
-    return [(nav.EvalJob(config, seed, "E0", env, episodes, seeds), nav.EVAL_SEED) for config, seed in jobs]
+    return [
+        (nav.agent_eval_job(profile, "working", "depth", seed, "E0", env, episodes), nav.EVAL_SEED)
+        for _, seed in depth_jobs(profile)
+    ]
 
 
 @dataclass(frozen=True)

@@ -158,6 +158,16 @@ def pooled_e0(ladder, name: str, controller) -> tuple:
     return goal, low, high, len(ladder.evals[name]), n, collision, controller.success
 
 
+def pooled_text(head: str, controller: str, m: tuple) -> str:
+    """C2b / C3b's measured text from :func:`pooled_e0`'s tuple ``m``: ``head`` names the agent and opens
+    the bracket of its seeds, ``controller`` says which sensor the controller reads."""
+    return (
+        f"{head}{m[3]} seeds, pooled over {m[4]} episodes): E0 goal {m[0]:.0%} (95% {m[1]:.0%} to "
+        f"{m[2]:.0%}), collision {m[5]:.0%}; the reactive controller{controller} on the same episodes "
+        f"{m[6]:.0%}"
+    )
+
+
 def working_e0(ladder) -> tuple:
     """:func:`pooled_e0` of the ladder's last rung (the working agent, laser)."""
     return pooled_e0(ladder, ladder.rungs[-1], ladder.controller)
@@ -560,11 +570,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             measured=working_e0(steps_ladder),
             predicate=working_verdict,
             tolerance=C2B_TOLERANCE,
-            fmt=lambda m: (
-                f"working agent (laser, {m[3]} seeds, pooled over {m[4]} episodes): E0 goal {m[0]:.0%} "
-                f"(95% {m[1]:.0%} to {m[2]:.0%}), collision {m[5]:.0%}; the reactive controller on the "
-                f"same episodes {m[6]:.0%}"
-            ),
+            fmt=lambda m: pooled_text("working agent (laser, ", "", m),
         ),
         judge(
             id="C3",
@@ -589,11 +595,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             measured=depth_e0(steps_ladder),
             predicate=depth_verdict,
             tolerance=C3B_TOLERANCE,
-            fmt=lambda m: (
-                f"working recipe, depth camera ({m[3]} seeds, pooled over {m[4]} episodes): E0 goal "
-                f"{m[0]:.0%} (95% {m[1]:.0%} to {m[2]:.0%}), collision {m[5]:.0%}; the reactive controller "
-                f"with the depth camera on the same episodes {m[6]:.0%}"
-            ),
+            fmt=lambda m: pooled_text("working recipe, depth camera (", " with the depth camera", m),
         ),
         judge(
             id="C4",
