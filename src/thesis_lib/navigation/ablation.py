@@ -11,6 +11,11 @@ training run each, are the stored run ``navigation-ablations-book`` (:mod:`thesi
 :func:`stored_ablation_runs` trains and evaluates them with the same code, budget and seeds as the
 build, and :func:`ablations` reads their evaluations beside the runs it trained.
 
+The thesis-literal agent reaches the goal too rarely for two of these choices to show, so
+:func:`working_ablations` puts them back into the working agent (issue 19), one at a time, over its
+seeds and budget: batch normalisation (C15b) and the raw distance input (C6b), scored on E0 and the
+large arenas. Under the ``book`` profile they are the stored run ``navigation-working-ablations-book``.
+
 Claim C4 (the Table 5.1 noise keeps the robot moving early in training) concerns the first episodes,
 when the actor is still untrained and epsilon is near 1: :func:`early_exploration` plays those
 episodes with a freshly initialised actor and each exploration rule, without learning.
@@ -201,8 +206,14 @@ def stored_ablation_runs() -> dict:
     )
     curves, evals = _trained(STORED_PROFILE, stored_names())
     _, config, seed = ablation_jobs(STORED_PROFILE, stored_names())[0]
+    return _record(nav.trained(config, seed), curves, evals)
+
+
+def _record(first: nav.TrainRun, curves: dict, evals: dict) -> dict:
+    """A stored ablation run's data: the first run's first episodes (its check), every ablation's
+    evaluation curve, and its evaluations per suite and seed (read back by :func:`_from_stored`)."""
     return {
-        "check": nav.first_episodes(nav.trained(config, seed)),
+        "check": nav.first_episodes(first),
         "curves": {name: {"steps": c.steps, "success": c.success} for name, c in curves.items()},
         "evals": [
             {"name": name, "suite": suite, "seeds": [nav.evaluation_data(e) for e in per_seed]}
@@ -238,6 +249,157 @@ def ablations(profile: str | None = None) -> AblationResults:
         )
     return AblationResults(
         evals, curves, {name: claim for name, (claim, _) in ABLATIONS.items()}, stored, provenance
+    )
+
+
+# --- the working agent's ablations (claims C6b, C15b) ------------------------------------------------
+
+#: name -> (claim, field changes of the working agent's laser run: ``env`` NavConfig, ``net`` NetConfig
+#: fields). The thesis-literal agent reaches the goal too rarely for these two choices to show in its
+#: ablations (C6, C15), so they are put back into the working recipe, one at a time.
+WORKING_ABLATIONS: dict[str, tuple[str, dict[str, dict]]] = {
+    "working agent": ("-", {}),
+    "batch normalisation": ("C15b", {"net": {"norm": "bn"}}),
+    "raw distance": ("C6b", {"env": {"distance_feature": "raw"}}),
+}
+#: the suites every working-agent ablation is scored on: E0, and the large arenas of the 1/d claim
+WORKING_SUITES: tuple[str, ...] = ("E0", "E4-40", "E4-60")
+STORED_WORKING = "navigation-working-ablations-book"
+
+
+def working_config(name: str, profile: str | None = None) -> nav.RunConfig:
+    """The working agent's laser run of ``profile`` with the changes of ``name`` (one of
+    :data:`WORKING_ABLATIONS`); ``"working agent"`` is that run itself."""
+    if name not in WORKING_ABLATIONS:
+        raise ValueError(
+            f"unknown working-agent ablation {name!r}; choose one of {', '.join(WORKING_ABLATIONS)}"
+        )
+    config = nav.agent_config(profile, "working")
+    changes = WORKING_ABLATIONS[name][1]
+    if not changes:
+        return config
+    agent = dataclasses.replace(
+        config.agent, net=dataclasses.replace(config.agent.net, **changes.get("net", {}))
+    )
+    env = dataclasses.replace(config.env, **changes.get("env", {}))
+    return dataclasses.replace(config, env=env, agent=agent, label=f"{config.label}, {name}")
+
+
+def working_trained(profile: str | None = None) -> tuple[str, ...]:
+    """The working-agent ablations ``profile`` trains (under ``book``, only the working agent itself: the
+    others are the stored run)."""
+    return (
+        tuple(WORKING_ABLATIONS)[:1]
+        if current_profile(profile) == STORED_PROFILE
+        else tuple(WORKING_ABLATIONS)
+    )
+
+
+def working_evaluation_jobs(
+    profile: str | None = None, names: tuple[str, ...] = tuple(WORKING_ABLATIONS)
+) -> list[tuple[str, tuple[nav.EvalJob, int]]]:
+    """``(name, (evaluation job, episode seed))``: every seed of every ablation ``names`` on
+    :data:`WORKING_SUITES`, on the fixed episodes of the suites figure (the working agent's own
+    evaluations are those of :func:`~thesis_lib.navigation.experiments.evaluation_jobs`)."""
+    seeds, episodes = (
+        tuple(nav.agent_seeds(profile, "working")),
+        budget("navigation", profile)["suite_episodes"],
+    )
+    jobs = []
+    for name in names:
+        config = working_config(name, profile)
+        batch = seeds if nav.batchable(config) else ()
+        for seed in seeds:
+            for suite_name in WORKING_SUITES:
+                env = suite(suite_name, sensor="laser", distance_feature=config.env.distance_feature)
+                jobs.append(
+                    (name, (nav.EvalJob(config, seed, suite_name, env, episodes, batch), nav.EVAL_SEED))
+                )
+    return jobs
+
+
+def working_calls(profile: str | None = None, names: tuple[str, ...] | None = None) -> list[tuple]:
+    """The training calls of the working-agent ablations ``names`` (by default those ``profile`` trains,
+    the working agent itself left to the Part's main runs), for :func:`~thesis_lib.core.runner.warm_cache`."""
+    names = names if names is not None else working_trained(profile)[1:]
+    seeds = tuple(nav.agent_seeds(profile, "working"))
+    return [call for name in names for call in nav.training_calls(working_config(name, profile), seeds)]
+
+
+def _working(profile: str | None, names: tuple[str, ...]) -> tuple[dict, dict]:
+    """Train (cached) and score the working-agent ablations ``names``: their curves and evaluations."""
+    seeds = nav.agent_seeds(profile, "working")
+    runs = {
+        name: nav.trained_seeds(working_config(name, profile), seeds, desc=f"working agent: {name}")
+        for name in names
+    }
+    jobs = working_evaluation_jobs(profile, names)
+    evals = nav.grouped(
+        [(name, job.suite) for name, (job, _) in jobs],
+        run_jobs(nav.evaluate_run, [job for _, job in jobs], desc="working-agent ablations"),
+    )
+    return {name: nav.eval_curve(r) for name, r in runs.items()}, evals
+
+
+def working_stored_config() -> dict:
+    """What the stored run of the working-agent ablations runs: each one's training run and seeds, and
+    its evaluations."""
+    names = tuple(WORKING_ABLATIONS)[1:]
+    return {
+        "runs": [(name, working_config(name, STORED_PROFILE)) for name in names],
+        "seeds": nav.agent_seeds(STORED_PROFILE, "working"),
+        "evaluations": working_evaluation_jobs(STORED_PROFILE, names),
+    }
+
+
+def working_stored_check() -> dict:
+    """Trains the first stored working-agent ablation's first seed (batch normalisation: no batched
+    model) for its first 2,000 steps and repeats its training episodes in that span (outcomes and
+    returns), bit for bit (about 20 s)."""
+    name = tuple(WORKING_ABLATIONS)[1]
+    return {
+        "check": nav.first_episodes_again(
+            working_config(name, STORED_PROFILE), (nav.agent_seeds(STORED_PROFILE, "working")[0],)
+        )
+    }
+
+
+@register_stored(
+    STORED_WORKING,
+    notebook=NOTEBOOK,
+    config=working_stored_config,
+    directory=STORED_DIR,
+    check=working_stored_check,
+)
+def stored_working_ablations() -> dict:
+    """The working-agent ablations, trained and scored at the book profile: batch normalisation (three
+    runs of 100,000 steps, one per seed: its networks cannot train as one batched model) and the raw
+    distance (one batched job of three seeds); the record keeps its wall-clock time."""
+    names = tuple(WORKING_ABLATIONS)[1:]
+    warm_cache(working_calls(STORED_PROFILE, names), desc="stored working-agent ablations")
+    curves, evals = _working(STORED_PROFILE, names)
+    first = nav.trained_seeds(
+        working_config(names[0], STORED_PROFILE), nav.agent_seeds(STORED_PROFILE, "working")
+    )
+    return _record(first[0], curves, evals)
+
+
+def working_ablations(profile: str | None = None) -> AblationResults:
+    """The working agent and its ablations on :data:`WORKING_SUITES` (cached); under the ``book``
+    profile the ablations are read from the stored run ``navigation-working-ablations-book``."""
+    curves, evals = _working(profile, working_trained(profile))
+    stored, provenance = (), ""
+    if current_profile(profile) == STORED_PROFILE:
+        run = load(STORED_WORKING)
+        more_curves, more_evals = _from_stored(run)
+        curves, evals, stored, provenance = (
+            curves | more_curves,
+            evals | more_evals,
+            tuple(more_curves),
+            run.describe(),
+        )
+    return AblationResults(
+        evals, curves, {name: claim for name, (claim, _) in WORKING_ABLATIONS.items()}, stored, provenance
     )
 
 

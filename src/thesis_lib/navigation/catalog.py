@@ -85,6 +85,11 @@ FIGURES: tuple[Declared, ...] = (
         "notebooks/navigation/ablations.md",
     ),
     Declared(
+        "navigation/working-ablations",
+        "The working agent with batch normalisation or the raw distance put back: E0 and the large arenas",
+        "notebooks/navigation/ablations.md",
+    ),
+    Declared(
         "navigation/early-exploration",
         "The first episodes of training under each exploration rule",
         "notebooks/navigation/ablations.md",
@@ -128,4 +133,5 @@ LEDGER_NOTEBOOK = "notebooks/navigation/conclusions.md"
 STORED: dict[str, str] = {
     "navigation-ablations-book": "thesis_lib.navigation.ablation",
     "navigation-ladder-book": "thesis_lib.navigation.ladder",
+    "navigation-working-ablations-book": "thesis_lib.navigation.ablation",
 }

@@ -275,6 +275,37 @@ def plot_ablations(results: Any) -> plt.Figure:
     return fig
 
 
+def plot_working_ablations(results: Any) -> plt.Figure:
+    """The working agent and each of its ablations, one panel per suite they are scored on (goal,
+    collision and time-out rates pooled over the seeds, 95% Wilson intervals over their episodes), and
+    their evaluations while training."""
+    use_style()
+    suites = list(dict.fromkeys(suite for _, suite in results.evals))
+    fig, axes = plt.subplots(1, len(suites) + 1, figsize=(4.2 * (len(suites) + 1), 4.2))
+    labels = {name: f"{name} *" if name in results.stored else name for name in results.names}
+    for ax, suite_name in zip(axes, suites):
+
+        def pooled(name: str, outcome: str, suite_name: str = suite_name) -> tuple[float, float, float]:
+            outcomes = np.concatenate([e.outcome for e in results.evals[(name, suite_name)]])
+            rate = float(np.mean(outcomes == outcome))
+            return rate, *wilson_interval(rate, outcomes.size)
+
+        _interval_bars(ax, results.names, pooled)
+        ax.set_xticks(
+            np.arange(len(results.names)), [labels[n] for n in results.names], rotation=20, ha="right"
+        )
+        ax.set_title(suite_name)
+    axes[0].legend(fontsize=8)
+    curves = axes[-1]
+    for name in results.names:
+        c = results.curves[name]
+        curves.plot(c.steps / 1000, c.success.mean(axis=0), marker="o", markersize=3, label=labels[name])
+    curves.set(xlabel="env steps (thousands)", ylabel="evaluation goal rate", ylim=(-0.02, 1.02))
+    curves.set_title("E0 while training (mean over seeds)")
+    curves.legend(fontsize=7)
+    return fig
+
+
 def plot_early_exploration(table: dict[str, list[Any]]) -> plt.Figure:
     """C4: executed linear velocities and outcomes of the first episodes under each exploration rule."""
     use_style()
@@ -362,6 +393,9 @@ register_figure("navigation/robustness", compute=experiments.robustness, plot=pl
 register_figure("navigation/sb3-reference", compute=experiments.sb3_reference, plot=plot_reference)
 register_figure("navigation/sb3-td3", compute=experiments.sb3_td3_reference, plot=plot_reference)
 register_figure("navigation/ablations", compute=ablation.ablations, plot=plot_ablations)
+register_figure(
+    "navigation/working-ablations", compute=ablation.working_ablations, plot=plot_working_ablations
+)
 register_figure(
     "navigation/early-exploration", compute=ablation.early_exploration, plot=plot_early_exploration
 )
