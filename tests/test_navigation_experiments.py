@@ -121,6 +121,25 @@ def test_ablations_change_one_setting_and_share_the_baseline():
         nav.run_config("smoke", sensor="sonar")
 
 
+def test_the_working_agents_ablations_change_one_setting_of_its_run():
+    working = nav.agent_config("smoke", "working")
+    assert ab.working_config("working agent", "smoke") == working  # its runs and evaluations, cached once
+    bn = ab.working_config("batch normalisation", "smoke")
+    assert bn.agent == dataclasses.replace(
+        working.agent, net=dataclasses.replace(working.agent.net, norm="bn")
+    )
+    assert bn.env == working.env and not nav.batchable(bn) and nav.batchable(working)
+    raw = ab.working_config("raw distance", "smoke")
+    assert raw.env == dataclasses.replace(working.env, distance_feature="raw") and raw.agent == working.agent
+    assert len({working.label, bn.label, raw.label}) == 3
+    # the raw-distance agent is scored on suites that give it the input it was trained on
+    jobs = ab.working_evaluation_jobs("smoke", ("raw distance",))
+    assert {job.env.distance_feature for _, (job, _) in jobs} == {"raw"}
+    assert {job.suite for _, (job, _) in jobs} == set(ab.WORKING_SUITES)
+    with pytest.raises(ValueError, match="unknown working-agent ablation"):
+        ab.working_config("no walls", "smoke")
+
+
 def test_early_exploration_of_table_5_1_keeps_the_robot_moving():
     config = ab.early_jobs("smoke")[0][0]
     template = ab.early_run(config, 7)
@@ -133,7 +152,19 @@ def test_early_exploration_of_table_5_1_keeps_the_robot_moving():
 
 def test_the_ledger_has_every_claim_with_a_computed_verdict():
     records = ledger.claims("smoke")
-    assert [r.id for r in records] == ["C1", "C2", "C2b", "C3", "C3b", *(f"C{i}" for i in range(4, 16))]
+    assert [r.id for r in records] == [
+        "C1",
+        "C2",
+        "C2b",
+        "C3",
+        "C3b",
+        "C4",
+        "C5",
+        "C6",
+        "C6b",
+        *(f"C{i}" for i in range(7, 16)),
+        "C15b",
+    ]
     assert all(isinstance(r.verdict, Verdict) for r in records)
     c1 = records[0]
     assert c1.verdict is Verdict.CONFIRMED and "1,386,798 / 1,492,369" in c1.measured

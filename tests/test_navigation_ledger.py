@@ -252,7 +252,7 @@ def test_every_row_of_the_ledger_declares_a_tolerance_and_a_named_predicate():
     ]
     rows = [call for call in calls if any(k.arg == "id" for k in call.keywords)]
     ids = [ast.literal_eval(next(k.value for k in call.keywords if k.arg == "id")) for call in rows]
-    assert sorted(ids) == sorted(["C1", "C2", "C2b", "C3b", *(f"C{i}" for i in range(3, 16))])
+    assert sorted(ids) == sorted(["C1", "C2", "C2b", "C3b", "C6b", "C15b", *(f"C{i}" for i in range(3, 16))])
     for call in rows:
         keywords = {k.arg: k.value for k in call.keywords}
         assert "tolerance" in keywords, ast.unparse(keywords["id"])

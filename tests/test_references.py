@@ -122,7 +122,13 @@ def test_every_stored_run_matches_the_configuration_the_library_runs_now():
     assert (
         set(references.STORED)
         == set(book.stored_runs())
-        == {highway_scale.REFERENCE, highway_scale.SEEDS_REFERENCE, ab.STORED_ABLATIONS, nl.STORED_LADDER}
+        == {
+            highway_scale.REFERENCE,
+            highway_scale.SEEDS_REFERENCE,
+            ab.STORED_ABLATIONS,
+            nl.STORED_LADDER,
+            ab.STORED_WORKING,
+        }
     )
     for name in references.STORED:
         run = references.load(name)  # raises StaleReference otherwise
@@ -187,6 +193,22 @@ def test_the_book_profile_reads_the_ladders_middle_rungs_from_the_stored_run():
         assert len(evals[rung]) == curves[rung].success.shape[0] == b["working_seeds"]
         assert {len(e.outcome) for e in evals[rung]} == {b["suite_episodes"]}
         assert curves[rung].steps[-1] == b["working_steps"]
+
+
+def test_the_book_profile_reads_the_working_agents_ablations_from_the_stored_run():
+    # the build trains the working agent itself; its two ablations are the stored run, at its seeds
+    assert ab.working_trained("book") == ("working agent",)
+    assert ab.working_trained("smoke") == tuple(ab.WORKING_ABLATIONS)
+    assert ab.working_calls("book") == []
+    curves, evals = ab._from_stored(references.load(ab.STORED_WORKING))
+    assert tuple(curves) == ("batch normalisation", "raw distance")
+    assert set(evals) == {(name, suite) for name in curves for suite in ab.WORKING_SUITES}
+    b = nav.budget("navigation", "book")
+    for name, curve in curves.items():
+        assert curve.success.shape[0] == b["working_seeds"] and curve.steps[-1] == b["working_steps"]
+        assert all(
+            {len(e.outcome) for e in evals[(name, s)]} == {b["suite_episodes"]} for s in ab.WORKING_SUITES
+        )
 
 
 def test_the_stored_seeds_run_the_whole_experiment_at_the_book_protocol():

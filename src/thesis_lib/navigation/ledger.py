@@ -38,8 +38,9 @@ def precompute(profile: str | None = None) -> int:
     """Train every agent of the Part side by side (one process per core) and cache the runs.
 
     Longest first: the working agent (laser and depth), stable-baselines3's TD3 beside it, the other
-    rungs of the ladder the profile trains, the wider ablation, the thesis-literal agent, the other
-    ablations, stable-baselines3's DDPG, the discrete-action DQN of C14; then the evaluations. Returns
+    rungs of the ladder and the working agent's ablations the profile trains, the wider ablation, the
+    thesis-literal agent, the other ablations, stable-baselines3's DDPG, the discrete-action DQN of
+    C14; then the evaluations. Returns
     how many runs were computed.
     """
     ablation_calls = navigation_ablation.precompute_calls(profile)
@@ -48,6 +49,7 @@ def precompute(profile: str | None = None) -> int:
         *agent_calls(profile, "working"),
         (sb3_run, sb3_td3_config(profile), BASE_SEED),
         *ladder_training,
+        *navigation_ablation.working_calls(profile),
         *ablation_calls[:1],
         *agent_calls(profile, "thesis"),
         *ablation_calls[1:],
@@ -60,6 +62,12 @@ def precompute(profile: str | None = None) -> int:
         (evaluate_run, job, seed) for _, (job, seed) in navigation_ablation.evaluation_jobs(profile)
     ]
     eval_calls += ladder_evaluations
+    eval_calls += [
+        (evaluate_run, job, seed)
+        for _, (job, seed) in navigation_ablation.working_evaluation_jobs(
+            profile, navigation_ablation.working_trained(profile)[1:]
+        )
+    ]
     return done + warm_cache(eval_calls, desc="Part II evaluations")
 
 
@@ -501,6 +509,20 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         for s in ("E0", "E1", "E2", "E3")
     }
     c12 = navigation_deploy.c12(profile)
+    wab = ab.working_ablations(profile)
+    working_e4 = {
+        name: _mean([_success(wab.evals[(name, s)]) for s in ("E4-40", "E4-60")])
+        for name in ("working agent", "raw distance")
+    }
+
+    def from_working(text: str, names: tuple[str, ...]) -> str:
+        """``text`` with the working agent's seeds and, for the ablations ``names`` read from the stored
+        run, its name."""
+        n = len(wab.evals[("working agent", "E0")])
+        stored = [name for name in names if name in wab.stored]
+        where = f"; {', '.join(stored)}: from the stored run {ab.STORED_WORKING}" if stored else ""
+        return f"{text} (working agent, {n} seeds each){where}"
+
     steps_ladder = navigation_ladder.ladder(profile)
 
     def contact_e1(name: str) -> float:
@@ -647,6 +669,24 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             fmt=lambda m: (
                 f"E4 success (mean of 40 and 60 m) 1/d {m[0]:.0%} vs raw d {m[1]:.0%}; 1/d on E0 "
                 f"{m[2]:.0%}" + seeds_note
+            ),
+        ),
+        judge(
+            id="C6b",
+            statement="C6 on the working agent (C2b), which reaches the goal: with 1/d it works in the "
+            "bigger worlds E4 better than with a raw distance input",
+            source="thesis 001 sec. 5.2.1; this book, ch. 1",
+            thesis_value=None,
+            measured=(
+                working_e4["working agent"],
+                working_e4["raw distance"],
+                _success(wab.evals[("working agent", "E0")]),
+            ),
+            predicate=c6_verdict,
+            tolerance=C6_TOLERANCE,
+            fmt=lambda m: from_working(
+                f"E4 success (mean of 40 and 60 m) 1/d {m[0]:.0%} vs raw d {m[1]:.0%}; 1/d on E0 {m[2]:.0%}",
+                ("raw distance",),
             ),
         ),
         if_run(
@@ -798,6 +838,22 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             predicate=separated_verdict,
             tolerance=separated_tolerance("batch normalisation", "no normalisation"),
             fmt=lambda m: f"E0 success with BN vs without: {separated_text(m)}",
+        ),
+        judge(
+            id="C15b",
+            statement="C15 on the working agent (C2b): its plain networks do better with batch normalisation "
+            "after each hidden layer",
+            source="thesis 001 sec. 4.1, 5.2.4; this book, ch. 1",
+            thesis_value=None,
+            measured=(
+                success_interval(wab.evals[("batch normalisation", "E0")]),
+                success_interval(wab.evals[("working agent", "E0")]),
+            ),
+            predicate=separated_verdict,
+            tolerance=separated_tolerance("batch normalisation", "the working agent's plain networks"),
+            fmt=lambda m: from_working(
+                f"E0 success with BN vs without: {separated_text(m)}", ("batch normalisation",)
+            ),
         ),
     ]
     return records
