@@ -91,20 +91,6 @@ def test_verdict_rules():
     assert ledger.working_verdict((0.80, 0.69, 0.88, 3, 60, 0.05, 0.89)) is Verdict.PARTLY  # too few episodes
     assert ledger.working_verdict((0.55, 0.50, 0.60, 3, 600, 0.05, 0.89)) is Verdict.PARTLY
     assert ledger.working_verdict((0.10, 0.08, 0.13, 3, 600, 0.05, 0.89)) is Verdict.REFUTED
-    good = {
-        "parity_max": 2e-6,
-        "parity_target": 1e-5,
-        "noise_floor": 1e-6,
-        "success_change_fp16": 0.0,
-        "p99_max_ms": 1.0,
-        "control_period_ms": 200.0,
-    }
-    assert ledger.c12_verdict(good) is Verdict.CONFIRMED
-    assert ledger.c12_verdict({**good, "parity_max": 1e-3}) is Verdict.PARTLY
-    assert (
-        ledger.c12_verdict({**good, "parity_max": 1e-3, "success_change_fp16": 0.2, "p99_max_ms": 50})
-        is Verdict.REFUTED
-    )
 
 
 def test_ablations_change_one_setting_and_share_the_baseline():

@@ -175,6 +175,8 @@ GOOD_C12 = {
         ({"p99_max_ms": ledger.C12_LATENCY_SHARE * 200.0}, C),
         ({"p99_max_ms": 20.1}, P),
         ({"parity_max": 1e-3, "p99_max_ms": 20.1}, P),
+        ({}, C),
+        ({"parity_max": 1e-3, "success_change_fp16": 0.2, "p99_max_ms": 50}, R),
     ],
 )
 def test_c12_parity_fp16_and_latency_thresholds(change, expected):
