@@ -244,6 +244,8 @@ def c5_verdict(m: tuple[float, float, float]) -> Verdict:
 
 # C6 (sec. 5.2.1) ------------------------------------------------------------------------------------
 
+WA, RAW = "working agent", "raw distance"  # names of the working agent's ablations (C6b, C15b)
+
 #: the share of its own E0 success that the 1/d agent must keep in the bigger worlds E4 (REC)
 C6_KEEP = 0.5
 C6_TOLERANCE = (
@@ -257,6 +259,13 @@ def c6_verdict(m: tuple[float, float, float]) -> Verdict:
     """C6 from (E4 success with 1/d, with raw d, E0 success with 1/d)."""
     kept = m[2] > 0 and _at_least(m[0], C6_KEEP * m[2])
     return _relative_verdict(int(m[0] > m[1]) + int(kept), 2)
+
+
+def c6b_measure(wab: ab.AblationResults) -> tuple[float, float, float]:
+    """C6b, C6 on the working agent, from its ablations (:func:`~.ablation.working_ablations`): E4
+    success with 1/d (mean of 40 and 60 m), with raw d, and E0 success with 1/d; means over seeds."""
+    e4 = [_mean([_success(wab.evals[(name, s)]) for s in ("E4-40", "E4-60")]) for name in (WA, RAW)]
+    return e4[0], e4[1], _success(wab.evals[(WA, "E0")])
 
 
 # C7 (sec. 5.2.2) ------------------------------------------------------------------------------------
@@ -419,6 +428,12 @@ def separated_text(m: tuple[tuple[float, float, float], ...]) -> str:
     return f"{rates}; the 95% intervals {tell}"
 
 
+def c15b_measure(wab: ab.AblationResults) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """C15b, C15 on the working agent: the E0 goal rates and 95% intervals (:func:`success_interval`)
+    with batch normalisation and with the working agent's plain networks."""
+    return success_interval(wab.evals[("batch normalisation", "E0")]), success_interval(wab.evals[(WA, "E0")])
+
+
 # C14 (ch. 1) ----------------------------------------------------------------------------------------
 
 C14_TOLERANCE = (
@@ -510,10 +525,6 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     }
     c12 = navigation_deploy.c12(profile)
     wab = ab.working_ablations(profile)
-    working_e4 = {
-        name: _mean([_success(wab.evals[(name, s)]) for s in ("E4-40", "E4-60")])
-        for name in ("working agent", "raw distance")
-    }
 
     def from_working(text: str, names: tuple[str, ...]) -> str:
         """``text`` with the working agent's seeds and, for the ablations ``names`` read from the stored
@@ -677,11 +688,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "bigger worlds E4 better than with a raw distance input",
             source="thesis 001 sec. 5.2.1; this book, ch. 1",
             thesis_value=None,
-            measured=(
-                working_e4["working agent"],
-                working_e4["raw distance"],
-                _success(wab.evals[("working agent", "E0")]),
-            ),
+            measured=c6b_measure(wab),
             predicate=c6_verdict,
             tolerance=C6_TOLERANCE,
             fmt=lambda m: from_working(
@@ -845,10 +852,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "after each hidden layer",
             source="thesis 001 sec. 4.1, 5.2.4; this book, ch. 1",
             thesis_value=None,
-            measured=(
-                success_interval(wab.evals[("batch normalisation", "E0")]),
-                success_interval(wab.evals[("working agent", "E0")]),
-            ),
+            measured=c15b_measure(wab),
             predicate=separated_verdict,
             tolerance=separated_tolerance("batch normalisation", "the working agent's plain networks"),
             fmt=lambda m: from_working(
