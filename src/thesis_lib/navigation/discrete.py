@@ -4,7 +4,7 @@ Chapter 1 of the thesis says continuous actions were chosen so as not to restric
 movements. The spec's check (sec. 9, C14, marked optional): a DQN over a 5 x 3 grid of (linear,
 angular) velocities (:class:`thesis_lib.navigation.env.DiscreteActions`) in the same world, trained
 for the same number of steps and from the same seed as the main laser run, and scored on the same
-fixed E0 episodes as the ablations (:mod:`navigation_ablation`).
+fixed E0 episodes as the ablations (:mod:`thesis_lib.navigation.ablation`).
 
 The DQN is thesis 002's Algorithm 6 with a hard target network (:mod:`thesis_lib.rl.dqn`,
 the "DQN-tgt" preset: Adam, Huber loss). Its settings follow the DDPG run where the two have a

@@ -11,7 +11,6 @@ from thesis_lib.core.profiles import current_profile
 from thesis_lib.core.runner import warm_cache
 from thesis_lib.core.stats import rate_interval, wilson_interval
 from thesis_lib.navigation import ablation as ab
-from thesis_lib.navigation import ablation as navigation_ablation
 from thesis_lib.navigation import deployment as navigation_deploy
 from thesis_lib.navigation import discrete as navigation_discrete
 from thesis_lib.navigation import ladder as navigation_ladder
@@ -43,13 +42,13 @@ def precompute(profile: str | None = None) -> int:
     C14; then the evaluations. Returns
     how many runs were computed.
     """
-    ablation_calls = navigation_ablation.precompute_calls(profile)
+    ablation_calls = ab.precompute_calls(profile)
     ladder_training, ladder_evaluations = navigation_ladder.precompute_calls(profile)
     calls = [
         *agent_calls(profile, "working"),
         (sb3_run, sb3_td3_config(profile), BASE_SEED),
         *ladder_training,
-        *navigation_ablation.working_calls(profile),
+        *ab.working_calls(profile),
         *ablation_calls[:1],
         *agent_calls(profile, "thesis"),
         *ablation_calls[1:],
@@ -58,15 +57,11 @@ def precompute(profile: str | None = None) -> int:
     ]
     done = warm_cache(calls, desc="Part II training")
     eval_calls = [(evaluate_run, job, seed) for _, job, seed in evaluation_jobs(profile)]
-    eval_calls += [
-        (evaluate_run, job, seed) for _, (job, seed) in navigation_ablation.evaluation_jobs(profile)
-    ]
+    eval_calls += [(evaluate_run, job, seed) for _, (job, seed) in ab.evaluation_jobs(profile)]
     eval_calls += ladder_evaluations
     eval_calls += [
         (evaluate_run, job, seed)
-        for _, (job, seed) in navigation_ablation.working_evaluation_jobs(
-            profile, navigation_ablation.working_trained(profile)[1:]
-        )
+        for _, (job, seed) in ab.working_evaluation_jobs(profile, ab.working_trained(profile)[1:])
     ]
     return done + warm_cache(eval_calls, desc="Part II evaluations")
 

@@ -1,8 +1,9 @@
 """Figures of Part II (thesis 001): training curves, evaluation suites, ablations, claims inputs.
 
 Every function takes the plain data that :mod:`thesis_lib.navigation.experiments` (or
-``navigation_ablation``) returned and gives back a ``matplotlib.figure.Figure``. Curves over seeds
-are the mean with a 95% bootstrap band (one seed: the line alone).
+:mod:`~thesis_lib.navigation.ablation`, :mod:`~thesis_lib.navigation.ladder`) returned and gives back a
+``matplotlib.figure.Figure``. Curves over seeds are the mean with a 95% bootstrap band (one seed:
+the line alone).
 """
 
 from __future__ import annotations
