@@ -174,12 +174,16 @@ def _trained(profile: str | None, names: tuple[str, ...]) -> tuple[dict, dict]:
         [name for name, _, _ in jobs],
         run_jobs(nav.train_run, [(config, seed) for _, config, seed in jobs], desc="DDPG ablations"),
     )
-    eval_jobs = evaluation_jobs(profile, names)
-    evals = nav.grouped(
-        [(name, job.suite) for name, (job, _) in eval_jobs],
-        run_jobs(nav.evaluate_run, [job for _, job in eval_jobs], desc="ablation evaluations"),
-    )
+    evals = _scored(evaluation_jobs(profile, names), "ablation evaluations")
     return {name: nav.eval_curve(r) for name, r in runs.items()}, evals
+
+
+def _scored(jobs: list[tuple[str, tuple[nav.EvalJob, int]]], desc: str) -> dict:
+    """``{(name, suite): [evaluation per seed]}`` of the ``(name, (evaluation job, episode seed))`` jobs."""
+    return nav.grouped(
+        [(name, job.suite) for name, (job, _) in jobs],
+        run_jobs(nav.evaluate_run, [job for _, job in jobs], desc=desc),
+    )
 
 
 def stored_check() -> dict:
@@ -262,6 +266,8 @@ WORKING_ABLATIONS: dict[str, tuple[str, dict[str, dict]]] = {
     "batch normalisation": ("C15b", {"net": {"norm": "bn"}}),
     "raw distance": ("C6b", {"env": {"distance_feature": "raw"}}),
 }
+#: the ablations proper, all but the working agent itself: what the book profile reads from the stored run
+WORKING_CHANGES: tuple[str, ...] = tuple(WORKING_ABLATIONS)[1:]
 #: the suites every working-agent ablation is scored on: E0, and the large arenas of the 1/d claim
 WORKING_SUITES: tuple[str, ...] = ("E0", "E4-40", "E4-60")
 STORED_WORKING = "navigation-working-ablations-book"
@@ -333,22 +339,17 @@ def _working(profile: str | None, names: tuple[str, ...]) -> tuple[dict, dict]:
         name: nav.trained_seeds(working_config(name, profile), seeds, desc=f"working agent: {name}")
         for name in names
     }
-    jobs = working_evaluation_jobs(profile, names)
-    evals = nav.grouped(
-        [(name, job.suite) for name, (job, _) in jobs],
-        run_jobs(nav.evaluate_run, [job for _, job in jobs], desc="working-agent ablations"),
-    )
+    evals = _scored(working_evaluation_jobs(profile, names), "working-agent ablations")
     return {name: nav.eval_curve(r) for name, r in runs.items()}, evals
 
 
 def working_stored_config() -> dict:
     """What the stored run of the working-agent ablations runs: each one's training run and seeds, and
     its evaluations."""
-    names = tuple(WORKING_ABLATIONS)[1:]
     return {
-        "runs": [(name, working_config(name, STORED_PROFILE)) for name in names],
+        "runs": [(name, working_config(name, STORED_PROFILE)) for name in WORKING_CHANGES],
         "seeds": nav.agent_seeds(STORED_PROFILE, "working"),
-        "evaluations": working_evaluation_jobs(STORED_PROFILE, names),
+        "evaluations": working_evaluation_jobs(STORED_PROFILE, WORKING_CHANGES),
     }
 
 
@@ -356,12 +357,11 @@ def working_stored_check() -> dict:
     """Trains the first stored working-agent ablation's first seed (batch normalisation: no batched
     model) for its first 2,000 steps and repeats its training episodes in that span (outcomes and
     returns), bit for bit (about 20 s)."""
-    name = tuple(WORKING_ABLATIONS)[1]
-    return {
-        "check": nav.first_episodes_again(
-            working_config(name, STORED_PROFILE), (nav.agent_seeds(STORED_PROFILE, "working")[0],)
-        )
-    }
+    config, seed = (
+        working_config(WORKING_CHANGES[0], STORED_PROFILE),
+        nav.agent_seeds(STORED_PROFILE, "working")[0],
+    )
+    return {"check": nav.first_episodes_again(config, (seed,))}
 
 
 @register_stored(
@@ -375,11 +375,10 @@ def stored_working_ablations() -> dict:
     """The working-agent ablations, trained and scored at the book profile: batch normalisation (three
     runs of 100,000 steps, one per seed: its networks cannot train as one batched model) and the raw
     distance (one batched job of three seeds); the record keeps its wall-clock time."""
-    names = tuple(WORKING_ABLATIONS)[1:]
-    warm_cache(working_calls(STORED_PROFILE, names), desc="stored working-agent ablations")
-    curves, evals = _working(STORED_PROFILE, names)
+    warm_cache(working_calls(STORED_PROFILE, WORKING_CHANGES), desc="stored working-agent ablations")
+    curves, evals = _working(STORED_PROFILE, WORKING_CHANGES)
     first = nav.trained_seeds(
-        working_config(names[0], STORED_PROFILE), nav.agent_seeds(STORED_PROFILE, "working")
+        working_config(WORKING_CHANGES[0], STORED_PROFILE), nav.agent_seeds(STORED_PROFILE, "working")
     )
     return _record(first[0], curves, evals)
 

@@ -256,6 +256,11 @@ def c6_verdict(m: tuple[float, float, float]) -> Verdict:
     return _relative_verdict(int(m[0] > m[1]) + int(kept), 2)
 
 
+def c6_text(m: tuple[float, float, float]) -> str:
+    """C6 / C6b's measured text from (E4 success with 1/d, with raw d, E0 success with 1/d)."""
+    return f"E4 success (mean of 40 and 60 m) 1/d {m[0]:.0%} vs raw d {m[1]:.0%}; 1/d on E0 {m[2]:.0%}"
+
+
 def c6b_measure(wab: ab.AblationResults) -> tuple[float, float, float]:
     """C6b, C6 on the working agent, from its ablations (:func:`~.ablation.working_ablations`): E4
     success with 1/d (mean of 40 and 60 m), with raw d, and E0 success with 1/d; means over seeds."""
@@ -421,6 +426,11 @@ def separated_text(m: tuple[tuple[float, float, float], ...]) -> str:
         else "are disjoint"
     )
     return f"{rates}; the 95% intervals {tell}"
+
+
+def c15_text(m: tuple[tuple[float, float, float], tuple[float, float, float]]) -> str:
+    """C15 / C15b's measured text from the goal rates and intervals with and without batch normalisation."""
+    return f"E0 success with BN vs without: {separated_text(m)}"
 
 
 def c15b_measure(wab: ab.AblationResults) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
@@ -672,10 +682,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             measured=(e4["baseline"], e4["raw distance"], e0("baseline", lambda e: e.success)),
             predicate=c6_verdict,
             tolerance=C6_TOLERANCE,
-            fmt=lambda m: (
-                f"E4 success (mean of 40 and 60 m) 1/d {m[0]:.0%} vs raw d {m[1]:.0%}; 1/d on E0 "
-                f"{m[2]:.0%}" + seeds_note
-            ),
+            fmt=lambda m: c6_text(m) + seeds_note,
         ),
         judge(
             id="C6b",
@@ -686,10 +693,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             measured=c6b_measure(wab),
             predicate=c6_verdict,
             tolerance=C6_TOLERANCE,
-            fmt=lambda m: from_working(
-                f"E4 success (mean of 40 and 60 m) 1/d {m[0]:.0%} vs raw d {m[1]:.0%}; 1/d on E0 {m[2]:.0%}",
-                ("raw distance",),
-            ),
+            fmt=lambda m: from_working(c6_text(m), (RAW,)),
         ),
         if_run(
             ("no shaping",),
@@ -839,7 +843,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             ),
             predicate=separated_verdict,
             tolerance=separated_tolerance("batch normalisation", "no normalisation"),
-            fmt=lambda m: f"E0 success with BN vs without: {separated_text(m)}",
+            fmt=c15_text,
         ),
         judge(
             id="C15b",
@@ -850,9 +854,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             measured=c15b_measure(wab),
             predicate=separated_verdict,
             tolerance=separated_tolerance("batch normalisation", "the working agent's plain networks"),
-            fmt=lambda m: from_working(
-                f"E0 success with BN vs without: {separated_text(m)}", ("batch normalisation",)
-            ),
+            fmt=lambda m: from_working(c15_text(m), ("batch normalisation",)),
         ),
     ]
     return records
