@@ -11,6 +11,10 @@ BIN         := $(VENV)/bin
 STAMP       := $(VENV)/.installed
 THESIS_PROFILE ?= book
 export THESIS_PROFILE
+# An extra package index for the install, empty by default (the public index alone). For PyTorch's
+# CPU-only wheels: make book TORCH_INDEX=https://download.pytorch.org/whl/cpu (the lock's torch==2.13.0
+# matches the index's 2.13.0+cpu: PEP 440 ignores a local label the pin does not name).
+TORCH_INDEX ?=
 
 .PHONY: book part run lab serve test lint lock venv clean clean-cache
 
@@ -29,7 +33,8 @@ $(STAMP): environment.lock pyproject.toml
 		exit 1; fi
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade "pip>=24"
-	$(BIN)/python -m pip install --quiet --require-virtualenv -r environment.lock
+	$(BIN)/python -m pip install --quiet --require-virtualenv $(if $(TORCH_INDEX),--extra-index-url $(TORCH_INDEX)) \
+		-r environment.lock
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
@@ -83,10 +88,13 @@ lint: $(STAMP)
 test: lint
 	THESIS_PROFILE=smoke $(BIN)/python -m pytest
 
-# Regenerate the exact pins from the ranges in pyproject.toml (pip-tools; see the design for why not uv).
+# Regenerate the exact pins from the ranges in pyproject.toml (pip-tools; see the design for why not uv),
+# then strip any local version label pip-compile wrote (torch==2.13.0+cpu where a local wheel was seen):
+# the public index hosts no such version, and the bare pin matches the local wheel too.
 lock: $(STAMP)
 	$(BIN)/pip-compile --extra dev --strip-extras --allow-unsafe --no-emit-index-url \
 		--no-emit-find-links -o environment.lock pyproject.toml
+	sed -i -E 's/^([A-Za-z0-9_.-]+==[^+[:space:];]+)\+[A-Za-z0-9.]+/\1/' environment.lock
 
 # The HTML only: executed notebooks (_build/.jupyter_cache) and results (.cache) stay.
 clean:

@@ -92,12 +92,16 @@ def test_navigation_evaluate_prints_the_three_rates_with_intervals(capsys):
     rates = [result[k]["rate"] for k in ("goal", "collision", "timeout")]
     assert sum(rates) == 1.0 and all(12 * r == round(12 * r) for r in rates)
     for k in ("goal", "collision", "timeout"):
-        assert result[k]["low"] <= result[k]["rate"] <= result[k]["high"]
+        assert 0.0 <= result[k]["low"] <= result[k]["rate"] <= result[k]["high"] <= 1.0
+        assert "Wilson" in result[k]["method"] and result[k]["per_seed"] == [result[k]["rate"]]
     # the working agent: every training seed of the profile plays the same episodes
     argv = ["navigation", "evaluate", "--agent", "working", "--episodes", "3", "--profile", "smoke", "--json"]
     assert main(argv) == 0
     result = json.loads(capsys.readouterr().out)
     assert len(result["training_seeds"]) == 2 and result["episodes"] == 6
+    goal = result["goal"]
+    assert len(goal["per_seed"]) == 2 and goal["rate"] == sum(goal["per_seed"]) / 2
+    assert "over 2 seeds" in goal["method"] and 0.0 <= goal["low"] <= goal["high"] <= 1.0
 
 
 def test_navigation_evaluate_names_the_flag_and_the_valid_values(capsys):

@@ -175,22 +175,30 @@ def test_highway_predicates_on_both_sides_of_their_thresholds():
     from thesis_lib.core.claims import Verdict
     from thesis_lib.highway import ledger as hl
 
-    assert hl.c1_verdict((60.0, 55.0, 50.0)) and not hl.c1_verdict((59.9, 55.0, 50.0))
-    assert not hl.c1_verdict((60.0, 50.0, 61.0))  # must beat random too
-    assert hl.c2_verdict([(100, 60.0, 100, 59.0), (200, 61.0, 200, 60.0)]) is Verdict.CONFIRMED
-    assert hl.c2_verdict([(100, 58.0, 100, 59.0), (200, 58.0, 200, 60.0)]) is Verdict.REFUTED
+    five = np.array([0.0, 0.5, -0.5, 0.2, -0.2])  # seed-to-seed spread around a mean
+    gap = lambda mean, seeds=5: hl.SeedGap.of(mean + five[:seeds], 0.0)  # noqa: E731
+    assert hl.c1_verdict((gap(8.0), gap(3.0))) is Verdict.CONFIRMED
+    assert hl.c1_verdict((gap(5.1), gap(3.0))) is Verdict.INCONCLUSIVE  # the interval straddles 5 mph
+    assert hl.c1_verdict((gap(8.0), gap(-3.0))) is Verdict.PARTLY  # must beat random too
+    assert hl.c1_verdict((gap(8.0, seeds=3), gap(3.0, seeds=3))) is Verdict.UNDERPOWERED
+    assert hl.c1_verdict((gap(8.0, seeds=1), gap(3.0, seeds=1))) is Verdict.UNDERPOWERED
+    diff = lambda mean: (100, 100, gap(mean).interval)  # noqa: E731
+    assert hl.c2_verdict([diff(1.0), diff(2.0)]) is Verdict.CONFIRMED
+    assert hl.c2_verdict([diff(-1.0), diff(-2.0)]) is Verdict.REFUTED
+    assert hl.c2_verdict([diff(1.0), diff(0.1)]) is Verdict.INCONCLUSIVE
     assert hl.c3_verdict((53.0, 50.0, 49.0)) and not hl.c3_verdict((53.1, 50.0, 49.0))
-    assert hl.c4_verdict((62.0, 60.0, 61.0, 59.0)) is Verdict.CONFIRMED
-    assert hl.c4_verdict((62.0, 60.0, 58.0, 59.0)) is Verdict.PARTLY
-    assert hl.c4_verdict((59.0, 60.0, 58.0, 59.0)) is Verdict.REFUTED
+    assert hl.c4_verdict((gap(2.0), gap(2.0))) is Verdict.CONFIRMED
+    assert hl.c4_verdict((gap(2.0), gap(-1.0))) is Verdict.PARTLY
+    assert hl.c4_verdict((gap(-1.0), gap(-1.0))) is Verdict.REFUTED
     assert hl.c5_verdict((61.0, 60.0, 0.009)) and not hl.c5_verdict((61.0, 60.0, 0.011))
     assert not hl.c5_verdict((59.0, 60.0, 1e-9))
     assert hl.c6_verdict((True, 9.0, 10.0, True)) and not hl.c6_verdict((True, 9.0, 10.0, False))
     fixed = next(f for f, ok in hl.CONVERGENT.items() if ok)
     free = next(f for f, ok in hl.CONVERGENT.items() if not ok)
-    assert hl.c7_verdict(({fixed: True, free: False}, 60.0, 59.0)) is Verdict.CONFIRMED
-    assert hl.c7_verdict(({fixed: True, free: False}, 58.0, 59.0)) is Verdict.PARTLY
-    assert hl.c7_verdict(({fixed: False, free: True}, 60.0, 59.0)) is Verdict.REFUTED
+    assert hl.c7_verdict(({fixed: True, free: False}, gap(1.0).interval)) is Verdict.CONFIRMED
+    assert hl.c7_verdict(({fixed: True, free: False}, gap(-1.0).interval)) is Verdict.PARTLY
+    assert hl.c7_verdict(({fixed: True, free: False}, gap(1.0, seeds=1).interval)) is Verdict.UNDERPOWERED
+    assert hl.c7_verdict(({fixed: False, free: True}, gap(1.0).interval)) is Verdict.REFUTED
     assert hl.c8_verdict((0.95, 1e3, 1e-4, 0.95)) and not hl.c8_verdict((0.951, 1e3, 1e-4, 0.95))
     assert not hl.c8_verdict((0.9, 99.0, 1e-4, 0.95)) and not hl.c8_verdict((0.9, 1e3, 2e-3, 0.95))
     assert hl.c12_verdict((1e-10, 1e-7)) and not hl.c12_verdict((2e-9, 1e-7))

@@ -26,18 +26,8 @@ def test_every_judged_claim_declares_a_tolerance_written_from_its_thresholds():
     assert f"{hl.C16_GAP:g}" in t["C16"]
 
 
-def test_c2_partly_and_ties():
-    assert hl.c2_verdict([(100, 58.0, 100, 59.0), (200, 61.0, 200, 60.0)]) is Verdict.PARTLY
-    assert hl.c2_verdict([(100, 59.0, 100, 59.0)]) is Verdict.CONFIRMED  # "at least as fast"
-
-
 def test_c3_below_the_random_policy():
     assert hl.c3_verdict((47.0, 50.0, 49.0)) and not hl.c3_verdict((46.9, 50.0, 49.0))
-
-
-def test_c4_the_last_iterate_alone_and_ties():
-    assert hl.c4_verdict((59.0, 60.0, 61.0, 59.0)) is Verdict.PARTLY
-    assert hl.c4_verdict((60.0, 60.0, 59.0, 59.0)) is Verdict.REFUTED  # equal is not higher
 
 
 def test_c6_extra_trees_outside_the_bound():
@@ -50,12 +40,6 @@ def test_c7_geometric_on_both_sides_of_its_slack():
     assert hl.c7_geometric(np.array([1.0, 0.9 + hl.C7_NOISE / 2]), gamma)
     assert not hl.c7_geometric(np.array([1.0, 0.9 + 2 * hl.C7_NOISE]), gamma)
     assert not hl.c7_geometric(np.array([1.0, 0.5, 0.5]), gamma)  # a plateau
-
-
-def test_c7_ties_and_a_free_family_that_converges():
-    fixed = {f: True for f, ok in hl.CONVERGENT.items() if ok}
-    assert hl.c7_verdict((fixed, 59.0, 59.0)) is Verdict.CONFIRMED  # "at least as good"
-    assert hl.c7_verdict(({**fixed, "extra-trees": True}, 60.0, 59.0)) is Verdict.CONFIRMED
 
 
 def test_c8_on_both_sides_of_its_noise_and_at_its_edges():

@@ -86,11 +86,6 @@ def test_verdict_rules():
     assert ledger.learned_verdict((0.6, 0.0, 0.5)) is Verdict.CONFIRMED
     assert ledger.learned_verdict((0.2, 0.0, 0.3)) is Verdict.PARTLY
     assert ledger.learned_verdict((0.0, 0.0, 0.05)) is Verdict.REFUTED
-    # the working agent (C2b): rate, Wilson low and high, seeds, episodes, collisions, controller
-    assert ledger.working_verdict((0.85, 0.81, 0.88, 3, 600, 0.05, 0.89)) is Verdict.CONFIRMED
-    assert ledger.working_verdict((0.80, 0.69, 0.88, 3, 60, 0.05, 0.89)) is Verdict.PARTLY  # too few episodes
-    assert ledger.working_verdict((0.55, 0.50, 0.60, 3, 600, 0.05, 0.89)) is Verdict.PARTLY
-    assert ledger.working_verdict((0.10, 0.08, 0.13, 3, 600, 0.05, 0.89)) is Verdict.REFUTED
 
 
 def test_ablations_change_one_setting_and_share_the_baseline():
@@ -229,14 +224,6 @@ def test_discrete_actions_execute_their_grid_row():
         discrete.step(15)
 
 
-def test_c14_weighs_goals_and_path_length_and_ignores_paths_without_goals():
-    assert ledger.c14_verdict((0.6, 0.4, 1.2, 1.5)) is Verdict.CONFIRMED
-    assert ledger.c14_verdict((0.6, 0.4, 1.6, 1.5)) is Verdict.PARTLY
-    assert ledger.c14_verdict((0.2, 0.4, 1.6, 1.5)) is Verdict.REFUTED
-    assert ledger.c14_verdict((0.3, 0.0, 1.2, np.nan)) is Verdict.CONFIRMED
-    assert ledger.c14_verdict((0.0, 0.0, np.nan, np.nan)) is Verdict.NOT_TESTABLE
-
-
 def test_the_discrete_dqn_mirrors_the_main_laser_run_and_is_scored_on_the_ablations_episodes():
     base = ab.ablation_config("baseline", "smoke")
     config, seed = nd.jobs("smoke")[0]
@@ -251,19 +238,31 @@ def test_the_discrete_dqn_mirrors_the_main_laser_run_and_is_scored_on_the_ablati
     assert {row["omega (rad/s)"] for row in nd.grid_table(config)} == {-1.0, -0.5, 0.0, 0.5, 1.0}
 
 
-def test_success_claims_of_one_seed_are_decided_only_by_disjoint_intervals():
-    def evals(goals: int, n: int = 100) -> list:
-        return [_evaluation(["goal"] * goals + ["timeout"] * (n - goals), [0.5] * n, [0.1] * n)]
+def test_comparisons_pair_seeds_by_episode_and_need_five_seeds_for_a_verdict():
+    def evals(goals_per_seed: list[list[int]]) -> list:
+        """One evaluation per seed; ``goals_per_seed[s][k]`` whether seed s reached the goal in episode k."""
+        return [
+            _evaluation(["goal" if g else "timeout" for g in goals], [0.5] * len(goals), [0.1] * len(goals))
+            for goals in goals_per_seed
+        ]
 
-    three, none, quarter = (ledger.success_interval(evals(k)) for k in (3, 0, 23))
-    assert ledger.separated_verdict((three, none)) is Verdict.NOT_TESTABLE  # 3% (1-8%) vs 0% (0-4%)
-    assert "cannot tell" in ledger.separated_text((three, none))
-    assert ledger.separated_verdict((quarter, three)) is Verdict.CONFIRMED
-    assert ledger.separated_verdict((three, quarter)) is Verdict.REFUTED
-    assert (
-        ledger.separated_text((quarter, three))
-        == "23% (16%-32%) vs 3% (1%-8%); the 95% intervals are disjoint"
-    )
+    rng = np.random.default_rng(0)
+    easy = rng.random(100) < 0.5  # the layouts both settings find easy
+    better = evals([list(easy | (rng.random(100) < 0.3)) for _ in range(5)])
+    worse = evals([list(easy & (rng.random(100) < 0.8)) for _ in range(5)])
+    m = ledger.outcome_comparison(better, worse)
+    assert m.difference.estimate == pytest.approx(m.a.estimate - m.b.estimate)
+    assert m.difference.low > 0 and ledger.comparison_verdict(m) is Verdict.CONFIRMED
+    assert ledger.comparison_verdict(ledger.outcome_comparison(worse, better)) is Verdict.REFUTED
+    assert ledger.comparison_verdict(ledger.outcome_comparison(better[:3], worse[:3])) is Verdict.UNDERPOWERED
+    same = ledger.outcome_comparison(better, better)
+    assert ledger.comparison_verdict(same) is Verdict.INCONCLUSIVE
+    assert "cannot tell them apart" in ledger.comparison_text(same)
+    controller = evals([list(easy)])[0]
+    against = ledger.against_controller(better, controller)
+    assert against.controller.n_seeds == 1 and "Wilson" in against.controller.method
+    assert against.gap.estimate == pytest.approx(against.agent.estimate - controller.success)
+    assert "two-way t over 5 seeds x 100 layouts" == against.agent.method
 
 
 def test_sb3_td3_reference_has_the_working_agents_env_budget_and_learner():

@@ -8,9 +8,21 @@ import numpy as np
 import pytest
 
 from thesis_lib.core.claims import Verdict
+from thesis_lib.core.stats import Interval
 from thesis_lib.navigation import ledger
 
 C, P, R, N = Verdict.CONFIRMED, Verdict.PARTLY, Verdict.REFUTED, Verdict.NOT_TESTABLE
+I, U = Verdict.INCONCLUSIVE, Verdict.UNDERPOWERED
+
+
+def interval(low, high, seeds=5):
+    """A made-up interval over ``seeds`` seeds."""
+    return Interval((low + high) / 2, low, high, "made up", seeds, 200, (0.5,) * seeds)
+
+
+def comparison(low, high, seeds=5):
+    """A made-up comparison whose difference has the interval (low, high)."""
+    return ledger.Comparison(interval(0.0, 1.0, seeds), interval(0.0, 1.0, seeds), interval(low, high, seeds))
 
 
 def test_at_least_allows_float_rounding_only():
@@ -47,18 +59,20 @@ def test_c2_c3_learned_at_both_thresholds(m, expected):
 
 
 @pytest.mark.parametrize(
-    "goal, low, expected",
+    "rate, gap, seeds, expected",
     [
-        (ledger.WORKING_GOAL, ledger.WORKING_LOW, C),
-        (np.mean([0.7, 0.9]), ledger.WORKING_LOW, C),
-        (ledger.WORKING_GOAL - 0.01, 0.75, P),  # the rate misses, the bound does not
-        (0.9, ledger.WORKING_LOW - 0.01, P),  # the bound misses
-        (ledger.LEARNED, 0.45, P),
-        (ledger.LEARNED - 0.01, 0.45, R),
+        ((0.71, 0.9), (0.01, 0.1), 5, C),
+        ((0.75, 0.85), (-0.12, -0.03), 5, P),  # the rate clears, the agent is below the controller
+        ((0.6, 0.69), (-0.12, -0.03), 5, R),  # neither part holds
+        ((0.6, 0.69), (0.01, 0.1), 5, P),  # above the controller, the rate wholly below 70%
+        ((0.65, 0.9), (0.01, 0.1), 5, I),  # the rate straddles 70%
+        ((0.71, 0.9), (-0.05, 0.1), 5, I),  # the gap straddles 0
+        ((0.71, 0.9), (0.01, 0.1), 3, U),  # three seeds: no verdict
     ],
 )
-def test_c2b_working_agent_at_issue_19s_target(goal, low, expected):
-    assert ledger.working_verdict((goal, low, 0.95, 3, 600, 0.05, 0.89)) is expected
+def test_c2b_working_agent_judged_as_the_page_states_it(rate, gap, seeds, expected):
+    m = ledger.AgainstController(interval(*rate, seeds), interval(0.8, 0.9, 1), interval(*gap, seeds), 0.01)
+    assert ledger.working_verdict(m) is expected
 
 
 @pytest.mark.parametrize(
@@ -87,17 +101,18 @@ def test_c5_epsilon_at_the_end(m, expected):
 
 
 @pytest.mark.parametrize(
-    "m, expected",
+    "e4, keep, expected",
     [
-        ((ledger.C6_KEEP * 0.3, 0.1, 0.3), C),  # exactly half of E0 kept
-        ((0.14, 0.1, 0.3), P),  # beats raw d, keeps less than half
-        ((0.2, 0.2, 0.3), P),  # keeps enough, only ties raw d
-        ((0.0, 0.0, 0.0), R),  # an E0 success of 0 keeps nothing
-        ((0.1, 0.2, 0.3), R),
+        ((0.01, 0.2), (0.01, 0.1), C),
+        ((0.01, 0.2), (-0.2, -0.1), P),
+        ((-0.2, -0.01), (-0.2, -0.1), R),
+        ((-0.01, 0.2), (0.01, 0.1), I),
     ],
 )
-def test_c6_reciprocal_distance_in_bigger_worlds(m, expected):
-    assert ledger.c6_verdict(m) is expected
+def test_c6_reciprocal_distance_in_bigger_worlds(e4, keep, expected):
+    assert ledger.c6_verdict(ledger.C6Measure(comparison(*e4), interval(*keep))) is expected
+    one_seed = ledger.C6Measure(comparison(*e4, seeds=1), interval(*keep, seeds=1))
+    assert ledger.c6_verdict(one_seed) in (U, R)
 
 
 @pytest.mark.parametrize(
@@ -119,10 +134,6 @@ def test_c7_shaping_paths_and_clearance(m, expected):
     "verdict, m, expected",
     [
         # C8: (clearance product, ratio, collisions product, ratio); ties count against the claim
-        (ledger.c8_verdict, (0.4, 0.5, 0.3, 0.2), C),
-        (ledger.c8_verdict, (0.5, 0.5, 0.3, 0.2), P),
-        (ledger.c8_verdict, (0.4, 0.5, 0.2, 0.2), P),
-        (ledger.c8_verdict, (0.6, 0.5, 0.1, 0.2), R),
         # C9: (min clearance sensor rule, contact rule, E1 contacts sensor rule, contact rule)
         (ledger.c9_verdict, (0.9, 0.4, 0.1, 0.3), C),
         (ledger.c9_verdict, (0.4, 0.4, 0.1, 0.3), P),
@@ -135,7 +146,7 @@ def test_c7_shaping_paths_and_clearance(m, expected):
         (ledger.c10_verdict, (0.0, 0.0), R),
     ],
 )
-def test_c8_c9_c10_compare_without_a_margin(verdict, m, expected):
+def test_c9_c10_compare_without_a_margin(verdict, m, expected):
     assert verdict(m) is expected
 
 
@@ -184,23 +195,39 @@ def test_c12_parity_fp16_and_latency_thresholds(change, expected):
 
 
 @pytest.mark.parametrize(
-    "m, expected",
+    "clearance, collision, expected",
     [
-        ((0.4, 0.4, 1.5, 1.5), C),  # ties count for continuous control
-        ((0.4, 0.4, 1.6, 1.5), P),
-        ((0.4, 0.6, 1.2, 1.5), P),
-        ((0.4, 0.4, 1.2, np.nan), R),  # without a path ratio only more goals confirm
-        ((0.0, 0.2, np.nan, 1.5), R),
+        ((-0.3, -0.1), (0.01, 0.1), C),
+        ((-0.3, 0.1), (0.01, 0.1), I),
+        ((0.1, 0.3), (0.01, 0.1), P),
+        ((0.1, 0.3), (-0.1, -0.01), R),
     ],
 )
-def test_c14_ties_and_missing_paths(m, expected):
+def test_c8_product_reading_lowers_clearance_and_raises_collisions(clearance, collision, expected):
+    assert ledger.c8_verdict(ledger.C8Measure(comparison(*clearance), comparison(*collision))) is expected
+
+
+@pytest.mark.parametrize(
+    "success, path, expected",
+    [
+        ((0.01, 0.2), (-0.3, -0.1), C),
+        ((0.01, 0.2), (0.1, 0.3), P),
+        ((0.01, 0.2), None, C),  # without a path ratio, success alone
+        ((-0.2, -0.01), None, R),
+        ((-0.1, 0.2), (-0.3, -0.1), I),
+    ],
+)
+def test_c14_success_and_paths_by_interval(success, path, expected):
+    m = ledger.C14Measure(comparison(*success), None if path is None else comparison(*path))
     assert ledger.c14_verdict(m) is expected
 
 
-def test_c13_c15_touching_intervals_cannot_tell():
-    assert ledger.separated_verdict(((0.3, 0.2, 0.4), (0.1, 0.05, 0.2))) is N
-    assert ledger.separated_verdict(((0.3, 0.21, 0.4), (0.1, 0.05, 0.2))) is C
-    assert ledger.separated_verdict(((0.1, 0.05, 0.19), (0.3, 0.2, 0.4))) is R
+def test_c13_c15_a_difference_straddling_zero_is_inconclusive():
+    assert ledger.comparison_verdict(comparison(-0.01, 0.2)) is I
+    assert ledger.comparison_verdict(comparison(0.01, 0.2)) is C
+    assert ledger.comparison_verdict(comparison(-0.2, -0.01)) is R
+    assert ledger.comparison_verdict(comparison(0.01, 0.2, seeds=1)) is U
+    assert "cannot tell them apart" in ledger.comparison_text(comparison(-0.01, 0.2))
 
 
 def test_each_tolerance_states_the_thresholds_its_predicate_uses():
@@ -209,8 +236,8 @@ def test_each_tolerance_states_the_thresholds_its_predicate_uses():
     assert (
         "laser agent" in laser and ">= 50%" in laser and "10 points or more" in laser and "a choice" in laser
     )
-    assert ">= 80%" in ledger.C2B_TOLERANCE and ">= 70%" in ledger.C2B_TOLERANCE
-    assert "issue 19" in ledger.C2B_TOLERANCE
+    assert "above 70%" in ledger.C2B_TOLERANCE and "controller" in ledger.C2B_TOLERANCE
+    assert "underpowered on fewer than 5 seeds" in ledger.C2B_TOLERANCE
     assert "below 0.05 m/s" in ledger.C4_TOLERANCE
     assert "< 0.05" in ledger.C5_TOLERANCE
     assert ">= 50% of" in ledger.C6_TOLERANCE
@@ -218,10 +245,12 @@ def test_each_tolerance_states_the_thresholds_its_predicate_uses():
     c12 = ledger.c12_tolerance(GOOD_C12)
     assert "< 1e-5" in c12 and "2 x" in c12 and "noise floor" in c12
     assert "<= 5 points" in c12 and "10% of the 200 ms" in c12
-    assert "disjoint 95% intervals" in ledger.separated_tolerance("a", "b")
-    for text in (ledger.C4_TOLERANCE, ledger.C7_TOLERANCE, ledger.C8_TOLERANCE, ledger.C14_TOLERANCE):
+    assert "wholly above 0" in ledger.separated_tolerance("a", "b")
+    for text in (ledger.C4_TOLERANCE, ledger.C7_TOLERANCE):
         assert text.startswith(ledger.NO_MARGIN) and "partly" in text
-    assert "not testable" in ledger.C7_TOLERANCE and "not testable" in ledger.C14_TOLERANCE
+    for text in (ledger.C6_TOLERANCE, ledger.C8_TOLERANCE, ledger.C14_TOLERANCE):
+        assert "interval" in text and "underpowered on fewer than 5 seeds" in text
+    assert "not testable" in ledger.C7_TOLERANCE
 
 
 def test_a_claim_whose_ablation_is_not_run_says_why_in_its_tolerance():
@@ -234,7 +263,7 @@ def test_a_claim_whose_ablation_is_not_run_says_why_in_its_tolerance():
         thesis_value=None,
         tolerance=ledger.separated_tolerance("random layouts", "one fixed layout"),
         measured=lambda: pytest.fail("a claim that was not run measures nothing"),
-        predicate=ledger.separated_verdict,
+        predicate=ledger.comparison_verdict,
         fmt=str,
     )
     assert record.verdict is N and record.measured == "not run under the book profile"
@@ -262,9 +291,12 @@ def test_every_row_of_the_ledger_declares_a_tolerance_and_a_named_predicate():
 
 
 def test_c3b_depth_target_on_both_sides():
-    m = lambda goal: (goal, goal - 0.05, goal + 0.05, 3, 600, 0.1, 0.65)  # noqa: E731
-    assert ledger.depth_verdict(m(ledger.DEPTH_GOAL)) is Verdict.CONFIRMED
-    assert ledger.depth_verdict(m(ledger.DEPTH_GOAL - 0.01)) is Verdict.PARTLY
-    assert ledger.depth_verdict(m(ledger.LEARNED)) is Verdict.PARTLY
-    assert ledger.depth_verdict(m(ledger.LEARNED - 0.01)) is Verdict.REFUTED
+    target = ledger.DEPTH_GOAL
+    m = lambda low, high, seeds=5: ledger.AgainstController(  # noqa: E731
+        interval(low, high, seeds), interval(0.6, 0.7, 1), interval(-0.1, 0.1, seeds), 0.1
+    )
+    assert ledger.depth_verdict(m(target + 0.01, target + 0.2)) is C
+    assert ledger.depth_verdict(m(target - 0.01, target + 0.2)) is I
+    assert ledger.depth_verdict(m(target - 0.2, target - 0.01)) is R
+    assert ledger.depth_verdict(m(target + 0.01, target + 0.2, seeds=3)) is U
     assert f"{ledger.DEPTH_GOAL:.0%}" in ledger.C3B_TOLERANCE

@@ -47,6 +47,8 @@ def test_a_ledger_of_one_part_gives_each_row_its_anchor_and_counts_every_verdict
         Verdict.CONFIRMED: 1,
         Verdict.PARTLY: 0,
         Verdict.REFUTED: 1,
+        Verdict.INCONCLUSIVE: 0,
+        Verdict.UNDERPOWERED: 0,
         Verdict.NOT_TESTABLE: 0,
     }
     assert 'id="' not in Ledger(ledger.records, "smoke")._repr_html_()  # the whole book's: no anchors
@@ -61,9 +63,9 @@ def test_summary_counts_and_lists_its_headlines():
         parts, [("Part A", parts["Part A"].records[1], "x.html#claim-a-c2")], "smoke", "2026-12-21"
     )
     assert summary.count_rows() == [
-        ["Part A", "1", "1", "0", "0", "2"],
-        ["Part B", "0", "0", "0", "1", "1"],
-        ["all", "1", "1", "0", "1", "3"],
+        ["Part A", "1", "1", "0", "0", "0", "0", "2", "0 of 0"],
+        ["Part B", "0", "0", "0", "0", "0", "1", "1", "0 of 0"],
+        ["all", "1", "1", "0", "0", "0", "1", "3", "0 of 0"],
     ]
     text = summary.to_text()
     assert "profile smoke" in text and "[partly] Part A, C2" in text

@@ -27,7 +27,7 @@ NOT_PROSE = [
         r"\$[^$\n]+\$",
         r"\]\([^)]*\)",
         r"<!--.*?-->",
-        r"95% (?:Wilson |bootstrap |confidence )*(?:intervals?|bands?|CIs?)",
+        r"95%\s+(?:(?:Wilson|bootstrap|confidence|two-way|t)\s+)*(?:intervals?|bands?|CIs?)",
     )
 ]
 ROLE = re.compile(r"\{(?:glue(?::\w+)?|thesis|cite(?::\w+)?|doc|numref|ref|eq|prf:ref|download)\}`[^`]*`")

@@ -30,7 +30,7 @@ from typing import Any
 
 from thesis_lib.background import catalog as background_catalog
 from thesis_lib.core import references, registry
-from thesis_lib.core.claims import Ledger, Summary, claim_anchor
+from thesis_lib.core.claims import Ledger, StoredEvidence, Summary, claim_anchor
 from thesis_lib.core.profiles import current_profile
 from thesis_lib.core.registry import Declared
 from thesis_lib.highway import catalog as highway_catalog
@@ -171,7 +171,31 @@ def summary(parts: Sequence[str] | None = None, *, profile: str | None = None) -
             href = f"{page}.html#{claim_anchor(part, claim_id)}"
             headlines.append((catalog.TITLE, by_id[claim_id], href))
     built = datetime.date.today().isoformat()
-    return Summary(ledgers, headlines, profile=profile, built=built)
+    return Summary(
+        ledgers, headlines, profile=profile, built=built, stored=stored_evidence(parts, ledgers, profile)
+    )
+
+
+def stored_evidence(parts: Sequence[str], ledgers: dict[str, Ledger], profile: str) -> list[StoredEvidence]:
+    """The stored runs that ``profile`` reads for ``parts`` (their ``read_by``), and any a ledger row's
+    measurement cites, with the rows that cite them and their cost."""
+    evidence = []
+    for name, (part, module) in stored_runs().items():
+        if part not in parts:
+            continue
+        importlib.import_module(module)
+        run, spec = references.load(name), references.spec(name)
+        title = CATALOGS[part].TITLE
+        rows = tuple(f"{r.id}" for r in ledgers[title].records if name in r.measured)
+        if not rows and profile not in spec.read_by:
+            continue
+        p = run.provenance
+        evidence.append(
+            StoredEvidence(
+                name, title, spec.notebook, rows, p["wall_time_s"] / 60, p["machine"], p["command"]
+            )
+        )
+    return evidence
 
 
 def precompute(part: str | None = None, *, profile: str | None = None) -> dict[str, int]:

@@ -105,7 +105,11 @@ def _rates_table(result: dict) -> str:
     ]
     for outcome in ("goal", "collision", "timeout"):
         r = result[outcome]
-        lines.append(f"  {outcome:<9} {r['rate']:6.1%}   95% interval {r['low']:.1%} to {r['high']:.1%}")
+        seeds = ", ".join(f"{v:.0%}" for v in r["per_seed"])
+        lines.append(
+            f"  {outcome:<9} {r['rate']:6.1%}   95% interval {r['low']:.1%} to {r['high']:.1%} "
+            f"({r['method']})" + (f"; per seed {seeds}" if len(r["per_seed"]) > 1 else "")
+        )
     return "\n".join(lines)
 
 

@@ -127,6 +127,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             ),
             predicate=c9_verdict,
             tolerance=TOLERANCES["background/C9"],
+            kind="check",  # Theorem 1 checked on exact answers: only a bug can fail it
             fmt=lambda m: (
                 f"max |V_VI - V_PI| = {m[0]:.1e}, max |V^(VI policy) - V*| = {m[1]:.1e}, "
                 f"max |closed - iterated| = {m[2]:.1e} over {len(dp.vi_pi_gap)} MDPs"
@@ -139,6 +140,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             measured=(float(dp.contraction_ratio.max()), gamma),
             predicate=contraction_verdict,
             tolerance=TOLERANCES["background/contraction"],
+            kind="check",  # a theorem, measured: only a bug can fail it
             fmt=lambda m: f"max ratio {m[0]:.4f} (gamma = {m[1]})",
         ),
         judge(
@@ -148,6 +150,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             measured=sarsa_greedy_target_gap(),
             predicate=c10_verdict,
             tolerance=TOLERANCES["background/C10"],
+            kind="check",  # both targets are the same float expression: only a bug can fail it
             fmt=lambda m: (
                 f"max |target gap| = {m[0]:g} with greedy a' "
                 f"(with a random a': {m[1]:.2f}) over 10,000 random transitions"

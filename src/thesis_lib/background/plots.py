@@ -1,7 +1,7 @@
 """The Background chapter's figures, drawn from the data of :mod:`thesis_lib.background.experiments`.
 
 Each function takes what an experiment returned and gives back a ``matplotlib.figure.Figure``; curves
-over seeds are the mean with a 95% bootstrap band.
+over seeds are the mean with a 95% t band.
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ def plot_td_curves(data: Any) -> plt.Figure:
     for ax in axes:
         ax.set_xlabel("episode")
     axes[0].legend()
-    fig.suptitle(f"Mean over {data.n_seeds} seeds with 95% bootstrap bands")
+    fig.suptitle(f"Mean over {data.n_seeds} seeds with 95% t bands")
     return fig
 
 

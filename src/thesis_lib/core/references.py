@@ -95,6 +95,7 @@ class StoredSpec:
     check: Callable[[], dict[str, Any]] | None = None
     check_doc: str = ""
     module: str | None = None
+    read_by: tuple[str, ...] = ("book",)
 
     def code(self) -> dict[str, str]:
         """``{module file: hash}`` of the code the computation uses (see the module docstring): the
@@ -121,9 +122,11 @@ def register_stored(
     config: Callable[[], Any],
     directory: Path,
     check: Callable[[], dict[str, Any]] | None = None,
+    read_by: tuple[str, ...] = ("book",),
 ):
     """Decorator registering ``compute() -> data`` as the stored run ``name`` of configuration ``config()``,
-    kept in ``directory`` (its Part's ``stored/`` folder).
+    kept in ``directory`` (its Part's ``stored/`` folder), which the profiles ``read_by`` read instead of
+    computing it (the results overview lists it under them).
 
     ``check() -> piece``, if given, re-computes cheaply a piece of the data: ``piece`` maps some keys of
     ``data`` to the values they must hold (its docstring says what it repeats). It lets
@@ -134,7 +137,9 @@ def register_stored(
         if name in STORED:
             raise ValueError(f"stored run {name!r} is registered twice")
         doc = (check.__doc__ or "").strip().split("\n\n")[0] if check is not None else ""
-        STORED[name] = StoredSpec(name, notebook, compute, config, directory, check, " ".join(doc.split()))
+        STORED[name] = StoredSpec(
+            name, notebook, compute, config, directory, check, " ".join(doc.split()), read_by=tuple(read_by)
+        )
         return compute
 
     return decorator

@@ -2,7 +2,7 @@
 
 Every Part's plots module calls :func:`use_style` before it draws and gives back a
 ``matplotlib.figure.Figure``; curves over seeds are drawn with :func:`band`, the mean with a 95%
-bootstrap band.
+t band (:func:`~thesis_lib.core.stats.mean_ci`; none for one seed).
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ def use_style() -> None:
 
 
 def band(ax: plt.Axes, x: np.ndarray, samples: np.ndarray, *, label: str, **line_kwargs: Any) -> None:
-    """Plot the mean of ``samples`` (seeds x points) against ``x`` with its 95% bootstrap band."""
+    """Plot the mean of ``samples`` (seeds x points) against ``x`` with its 95% t band (none for one seed)."""
     mean, low, high = mean_ci(samples)
     (line,) = ax.plot(x, mean, label=label, **line_kwargs)
     ax.fill_between(x, low, high, color=line.get_color(), alpha=0.2, linewidth=0)

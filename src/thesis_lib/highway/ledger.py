@@ -4,15 +4,23 @@ of the Part, and :func:`precompute`, which starts every experiment of the Part, 
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import stats as scipy_stats
 
 from thesis_lib.background import ledger as background_ledger
-from thesis_lib.core.claims import ClaimRecord, Verdict, fraction_verdict, judge
+from thesis_lib.core.claims import (
+    MIN_SEEDS,
+    ClaimRecord,
+    Verdict,
+    all_of,
+    interval_verdict,
+    judge,
+)
 from thesis_lib.core.profiles import current_profile
 from thesis_lib.core.runner import warm_cache
+from thesis_lib.core.stats import Interval, power_text, seed_interval, welch_interval
 from thesis_lib.highway import clones as highway_clones
 from thesis_lib.highway import cross_check as highway_env_check
 from thesis_lib.highway import scale as highway_scale
@@ -92,14 +100,28 @@ C15_BAND, C15_CEILING = (63.0, 70.0), 76.5
 C16_GAP = 1e-9
 
 
-def c1_verdict(m: tuple[float, float, float]) -> bool:
-    """(FQI, do-nothing, random) mph: FQI beats do-nothing by ``C1_MARGIN_MPH`` and beats random."""
-    return m[0] - m[1] >= C1_MARGIN_MPH and m[0] > m[2]
+@dataclass(frozen=True)
+class SeedGap:
+    """A learned policy's score minus a reference's, one value per training seed (``per_seed``), and
+    the t interval of their mean."""
+
+    interval: Interval
+
+    @classmethod
+    def of(cls, learned, reference) -> SeedGap:
+        """``learned`` (one value per seed) minus ``reference`` (one value, or one per seed: paired)."""
+        return cls(seed_interval(np.asarray(learned, dtype=float) - np.asarray(reference, dtype=float)))
 
 
-def c2_verdict(m: list[tuple[int, float, int, float]]) -> Verdict:
-    """[(FQI transitions, FQI mph, DQN steps, DQN mph)]: the fraction of sizes where FQI >= DQN."""
-    return fraction_verdict(float(np.mean([f >= d for _, f, _, d in m])))
+def c1_verdict(m: tuple[SeedGap, SeedGap]) -> Verdict:
+    """(FQI minus do-nothing, FQI minus random), per seed: above do-nothing by ``C1_MARGIN_MPH`` and above
+    random, each by the interval over seeds."""
+    return all_of(interval_verdict(m[0].interval, size=C1_MARGIN_MPH), interval_verdict(m[1].interval))
+
+
+def c2_verdict(m: list[tuple[int, int, Interval]]) -> Verdict:
+    """[(FQI transitions, DQN steps, interval of FQI minus DQN over seeds)]: every size by the interval."""
+    return all_of(*(interval_verdict(d) for _, _, d in m))
 
 
 def c3_verdict(m: tuple[float, float, float]) -> bool | Verdict:
@@ -110,10 +132,10 @@ def c3_verdict(m: tuple[float, float, float]) -> bool | Verdict:
     return abs(m[0] - m[1]) <= C3_WITHIN_MPH
 
 
-def c4_verdict(m: tuple[float, float, float, float]) -> Verdict:
-    """(E best, R best, E last, R last) mph: E above R at both; partly at one."""
-    best, last = m[0] > m[1], m[2] > m[3]
-    return Verdict.CONFIRMED if best and last else Verdict.PARTLY if best or last else Verdict.REFUTED
+def c4_verdict(m: tuple[SeedGap, SeedGap]) -> Verdict:
+    """(E minus R at the best iterate, at the last), paired by seed: E above R at both by the interval
+    over seeds; partly at one."""
+    return all_of(interval_verdict(m[0].interval), interval_verdict(m[1].interval))
 
 
 def c5_verdict(m: tuple[float, float, float]) -> bool:
@@ -126,13 +148,14 @@ def c6_verdict(m: tuple[bool, float, float, bool]) -> bool:
     return bool(m[0] and m[3])
 
 
-def c7_verdict(m: tuple[dict[str, bool], float, float]) -> Verdict:
-    """({tree family: geometric}, extra-trees mph, totally randomized mph): every fixed-kernel family
-    (``CONVERGENT``) converges geometrically and extra-trees do at least as well; partly without the
-    second."""
+def c7_verdict(m: tuple[dict[str, bool], Interval]) -> Verdict:
+    """({tree family: geometric}, extra-trees minus totally randomized mph over seeds): every fixed-kernel
+    family (``CONVERGENT``) converges geometrically, and extra-trees do at least as well: refuted where
+    the interval of the difference lies wholly below 0, else decided by it."""
     if not all(ok for family, ok in m[0].items() if CONVERGENT[family]):
         return Verdict.REFUTED
-    return Verdict.CONFIRMED if m[1] >= m[2] else Verdict.PARTLY
+    gap = interval_verdict(m[1])
+    return Verdict.PARTLY if gap is Verdict.REFUTED else all_of(Verdict.CONFIRMED, gap)
 
 
 def c7_geometric(sup_diff: np.ndarray, gamma: float) -> bool:
@@ -179,21 +202,26 @@ _FIXED_KERNELS = " and ".join(f for f, fixed in CONVERGENT.items() if fixed)
 #: What counts as agreement for each judged claim, and where it comes from; written from the thresholds
 #: above, so that the ledger's words and its predicates cannot disagree. (C9-C11 are Part I's rows.)
 TOLERANCES: dict[str, str] = {
-    "C1": f"FQI at least {C1_MARGIN_MPH:g} mph above do-nothing (the spec's pass criterion, sec. 7, REC: a "
-    "choice) and above the random policy, with no margin",
-    "C2": "FQI's mean at least DQN's, no margin (a choice), at each batch size: at every size confirmed, at "
-    "some partly, at none refuted",
+    "C1": f"FQI (batch R, best iterate, held-out runs) more than {C1_MARGIN_MPH:g} mph above do-nothing (the "
+    "spec's pass criterion, sec. 7, REC: a choice) and above the random policy: each by the t interval over "
+    f"training seeds of the per-seed gap (the fixed policies' own run-to-run noise left out); underpowered "
+    f"on fewer than {MIN_SEEDS} seeds",
+    "C2": "FQI's mean above DQN's at each batch size, by the Welch-Hsu interval of the difference over "
+    "training seeds: wholly above 0 confirms, wholly below refutes, a straddle is inconclusive; every size "
+    f"must confirm; underpowered on fewer than {MIN_SEEDS} seeds a side",
     "C3": f"DQN's mean speed over its first fifth of episodes within {C3_WITHIN_MPH:g} mph of the random "
     'policy\'s, either side: a choice for "nearly random" (REC)',
-    "C4": "E's mean above R's, no margin (a choice), at the best and at the last iterate: at both "
-    "confirmed, at one partly",
+    "C4": "E's mean above R's at the best iterate (held-out runs) and at the last, by the t interval over "
+    "training seeds of the per-seed difference (E and R share their seeds): at both confirmed, at one "
+    f"partly; underpowered on fewer than {MIN_SEEDS} seeds",
     "C5": f"E's mean reward above R's and two-sample KS p < {C5_ALPHA:g}: the spec's test (sec. 7), a "
     "conventional significance level (a choice)",
     "C6": "every iterate within B_r/(1-gamma) and the (1-gamma^n) bounds, up to a relative slack of "
     f"{BOUND_TOLERANCE:g} for float64 rounding (a choice); extra-trees and every tree family",
     "C7": f"{_FIXED_KERNELS}: each sup-norm change at most gamma times the previous, plus {C7_NOISE:g} "
-    "of float64 slack (a choice); extra-trees' mean speed at least totally randomized trees', no margin "
-    "(a choice), else partly",
+    "of float64 slack (a choice); extra-trees' mean speed at least totally randomized trees', by the "
+    f"interval of the difference over training seeds (else partly); underpowered on fewer than {MIN_SEEDS} "
+    "seeds",
     "C8": f"averager: every gap ratio at most gamma + {C8_NOISE:g} (float64 noise; its iterates agree to "
     f"1e-12, measured); two-state example from w = 1: least squares |w| > {C8_DIVERGED:g} "
     f'("diverges") and averager |V| < {C8_CONVERGED:g} ("converges"), both a choice',
@@ -208,6 +236,13 @@ TOLERANCES: dict[str, str] = {
     "C16": f"rewards equal up to {C16_GAP:g} (float64 noise, a choice) and greedy actions identical "
     "wherever the best action is untied: for every family confirmed, for the kd-tree alone partly",
 }
+
+
+def underpowered(interval: Interval, size: float) -> str:
+    """The power note of a row judged on ``interval`` against ``size`` where it has too few seeds."""
+    if interval.n_seeds >= MIN_SEEDS:
+        return ""
+    return f"; underpowered: {power_text(interval, size=size, spec='.1f')}"
 
 
 def claims(profile: str | None = None) -> list[ClaimRecord]:
@@ -227,16 +262,22 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         fqi.egreedy.final_runs_mph,
         fqi.random.final_runs_mph,
     )
-    dqn_curve = eff.dqn.curves.mean(axis=0)
 
-    def dqn_with_at_least(n: int) -> tuple[int, float]:  # DQN gets at least FQI's experience
+    def dqn_seeds_at_least(n: int) -> tuple[int, np.ndarray]:  # each DQN seed at >= FQI's experience
         i = min(int(np.searchsorted(eff.dqn.steps, n)), len(eff.dqn.steps) - 1)
-        return int(eff.dqn.steps[i]), float(dqn_curve[i])
+        return int(eff.dqn.steps[i]), eff.dqn.curves[:, i]
 
-    paired = [
-        (int(n), float(f.mean()), *dqn_with_at_least(n)) for n, f in zip(eff.fqi_transitions, eff.fqi_means)
-    ]
+    paired = []
+    for n, f in zip(eff.fqi_transitions, eff.fqi_means):
+        steps, dqn_seeds = dqn_seeds_at_least(int(n))
+        paired.append((int(n), steps, welch_interval(f, dqn_seeds)))
     spread = highway_scale.seed_spread(profile)
+    r_seeds = np.array([c.heldout_mean for c in spread.batch_r])
+    c1_gaps = (SeedGap.of(r_seeds, noop.mean()), SeedGap.of(r_seeds, random_.mean()))
+    c4_gaps = (
+        SeedGap.of([c.heldout_mean for c in spread.batch_e], r_seeds),
+        SeedGap.of([c.mean[-1] for c in spread.batch_e], [c.mean[-1] for c in spread.batch_r]),
+    )
     above = sum(e.heldout_mean > r.heldout_mean for e, r in zip(spread.batch_e, spread.batch_r))
     c4_seeds = (
         ""
@@ -259,12 +300,19 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             f"samples: its greedy policy beats do-nothing by {C1_MARGIN_MPH:g} mph or more (criterion REC)",
             source="thesis 002 abstract, ch. 1",
             thesis_value=None,
-            measured=(float(r_best.mean()), float(noop.mean()), float(random_.mean())),
+            measured=c1_gaps,
             predicate=c1_verdict,
             fmt=lambda m: (
-                f"FQI (batch R, best iterate, held-out runs) {m[0]:.1f} mph; do-nothing {m[1]:.1f}; "
-                f"random (the behaviour policy) {m[2]:.1f}"
+                f"FQI (batch R, best iterate, held-out runs) {r_seeds.mean():.1f} mph over {r_seeds.size} "
+                f"seed(s); do-nothing {noop.mean():.1f}, random (the behaviour policy) "
+                f"{random_.mean():.1f}; gap "
+                f"to do-nothing {m[0].interval.text('.1f')}, to random {m[1].interval.text('.1f')}"
+                + underpowered(m[0].interval, C1_MARGIN_MPH)
             ),
+            intervals=lambda m: {
+                "FQI - do-nothing (mph)": m[0].interval,
+                "FQI - random (mph)": m[1].interval,
+            },
         ),
         judge(
             id="C2",
@@ -275,8 +323,9 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             measured=paired,
             predicate=c2_verdict,
             fmt=lambda m: "; ".join(
-                f"FQI {f:.1f} mph from {n:,} transitions vs DQN {d:.1f} after {k:,}" for n, f, k, d in m
+                f"FQI minus DQN from {n:,} transitions (DQN after {k:,}): {d.text('+.1f')}" for n, k, d in m
             ),
+            intervals=lambda m: {f"FQI - DQN at {n:,} transitions (mph)": d for n, _, d in m},
         ),
         judge(
             id="C3",
@@ -305,17 +354,20 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             statement="FQI on batch E (epsilon-greedy around the recovered policy) reaches a higher "
             "mean speed than FQI on batch R (inferred from Fig 5.5)",
             source="thesis 002 Fig 5.5",
-            measured=(
-                float(e_best.mean()),
-                float(r_best.mean()),
-                float(e_final.mean()),
-                float(r_final.mean()),
-            ),
+            measured=c4_gaps,
             predicate=c4_verdict,
             fmt=lambda m: (
-                f"best iterate (held-out runs): E {m[0]:.1f} vs R {m[1]:.1f} mph; "
-                f"last: E {m[2]:.1f} vs R {m[3]:.1f}" + c4_seeds
+                f"this build's seed, best iterate (held-out runs): E {e_best.mean():.1f} vs R "
+                f"{r_best.mean():.1f} mph, last: E {e_final.mean():.1f} vs R {r_final.mean():.1f}; E minus R "
+                "over the seeds, best "
+                f"{m[0].interval.text('+.1f')}, last {m[1].interval.text('+.1f')}"
+                + c4_seeds
+                + underpowered(m[0].interval, 0.0)
             ),
+            intervals=lambda m: {
+                "E - R, best iterate (mph)": m[0].interval,
+                "E - R, last iterate (mph)": m[1].interval,
+            },
         ),
         judge(
             id="C5",
@@ -330,6 +382,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         judge(
             id="C6",
             tolerance=TOLERANCES["C6"],
+            kind="check",  # a theorem or an identity, measured: only a bug can fail it
             statement="Every FQI iterate with extra-trees stays within the bound of eq. 3.5, "
             "B_r/(1-gamma), and its sharper (1-gamma^n) form",
             source="thesis 002 eq. 3.5",
@@ -354,19 +407,23 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             source="thesis 002 sec. 3.3; Ernst et al. 2005",
             measured=(
                 geometric,
-                float(trees["extra-trees"].runs_mph.mean()),
-                float(trees["totally-randomized"].runs_mph.mean()),
+                welch_interval(
+                    [trees["extra-trees"].runs_mph.mean()], [trees["totally-randomized"].runs_mph.mean()]
+                ),
             ),
             predicate=c7_verdict,
             fmt=lambda m: (
                 "geometric: "
                 + ", ".join(f"{f} {'yes' if ok else 'no'}" for f, ok in m[0].items())
-                + f"; extra-trees {m[1]:.1f} vs totally randomized {m[2]:.1f} mph"
+                + f"; extra-trees {trees['extra-trees'].runs_mph.mean():.1f} vs totally randomized "
+                f"{trees['totally-randomized'].runs_mph.mean():.1f} mph (one seed each: no interval over "
+                "seeds)"
             ),
         ),
         judge(
             id="C8",
             tolerance=TOLERANCES["C8"],
+            kind="check",  # a theorem or an identity, measured: only a bug can fail it
             statement="FVI with a max-norm nonexpansion (an averager) converges at rate gamma; "
             "least squares diverges on the two-state counterexample",
             source="thesis 002 Theorem 3; Gordon 1995",
@@ -383,10 +440,11 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 f"averager |V| = {m[2]:.2e}"
             ),
         ),
-        *[replace(background_records[c], id=c) for c in ("C9", "C10", "C11")],
+        *[replace(background_records[c], id=c, copy_of=f"background/{c}") for c in ("C9", "C10", "C11")],
         judge(
             id="C12",
             tolerance=TOLERANCES["C12"],
+            kind="check",  # a theorem or an identity, measured: only a bug can fail it
             statement="Tree and ensemble kernels (eq. 3.3-3.4) sum to 1 at every query point, and "
             "their weights reproduce the regressor's predictions (eq. 3.2)",
             source="thesis 002 eq. 3.2-3.4",

@@ -187,7 +187,7 @@ def plot_scale_comparison(data: Any) -> plt.Figure:
 
 def plot_seed_spread(data: Any) -> plt.Figure:
     """Fig 5.5 under several seeds of the whole experiment: one line per seed (dashed: stored), and
-    the mean over seeds with its 95% bootstrap band."""
+    the mean over seeds with its 95% t band."""
     use_style()
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.4), sharey=True, layout="constrained")
     for ax, curves in ((axes[0], data.batch_r), (axes[1], data.batch_e)):
@@ -279,7 +279,7 @@ def plot_fqi_bound(exp: Any) -> plt.Figure:
 
 
 def plot_dqn_curve(data: Any) -> plt.Figure:
-    """DT-DQN's mean speed against transitions: the mean over seeds with its 95% bootstrap band."""
+    """DT-DQN's mean speed against transitions: the mean over seeds with its 95% t band."""
     use_style()
     fig, ax = plt.subplots(figsize=(7.0, 3.8))
     n_seeds = len(data.runs)

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from thesis_lib.core.profiles import PROFILES
 from thesis_lib.core.references import load, register_stored
 from thesis_lib.core.runner import run_jobs, warm_cache
 from thesis_lib.core.seeding import spawn_seeds
@@ -143,6 +144,7 @@ def thesis_scale_check() -> dict:
 
 @register_stored(
     REFERENCE,
+    read_by=PROFILES,  # every profile shows it beside its own run
     notebook=highway.NOTEBOOK_FQI,
     config=reference_config,
     directory=STORED_DIR,

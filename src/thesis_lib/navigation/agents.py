@@ -13,13 +13,15 @@ played, deterministically, on fixed-seed episodes of the suite:
 - ``sb3-td3``: stable-baselines3's TD3 with the working agent's env, budget and learner settings (the
   reference beside the working agent; laser only).
 
-Rates are pooled over the seeds' episodes, each with its 95% Wilson interval.
+Each rate is the mean over the seeds' episodes, with the per-seed rates and a 95% interval with the
+training seed as the unit (:func:`~thesis_lib.navigation.experiments.outcome_interval`: two-way t over
+seeds and layouts; Wilson's over the episodes for the controller, which has no training seed, and for a
+single seed, whose own variance it then leaves out, as its ``method`` says).
 """
 
 from __future__ import annotations
 
 from thesis_lib.core.profiles import current_profile
-from thesis_lib.core.stats import wilson_interval
 from thesis_lib.navigation import experiments as nav
 from thesis_lib.navigation.controller import ReactiveController
 from thesis_lib.navigation.env import SUITES, suite
@@ -62,8 +64,9 @@ def evaluate_agent(
 
     Every policy of the agent (one per training seed) plays the same episodes, drawn from ``seed``.
     Returns ``{"agent", "sensor", "suite", "profile", "episodes", "training_seeds", "goal",
-    "collision", "timeout"}``, each rate as ``{"rate", "low", "high"}`` (95% Wilson interval over all
-    the episodes played).
+    "collision", "timeout"}``, each rate as ``{"rate", "per_seed", "low", "high", "method"}``: the rate
+    over every episode played, each seed's rate, and the 95% interval with the training seed as the unit
+    (:func:`~thesis_lib.navigation.experiments.outcome_interval`), which says its method.
     """
     if suite_name not in SUITES:
         raise ValueError(f"suite must be one of {', '.join(SUITES)}; got {suite_name!r}")
@@ -83,8 +86,15 @@ def evaluate_agent(
         "episodes": n,
         "training_seeds": [s for s, _ in played if s is not None],
     }
+    fixed = agent == "heuristic"
     for outcome in nav.OUTCOMES:
-        rate = sum(float((e.outcome == outcome).sum()) for e in evaluations) / n
-        low, high = wilson_interval(rate, n)
-        result[outcome] = {"rate": rate, "low": low, "high": high}
+        i = nav.outcome_interval(evaluations, outcome, fixed=fixed)
+        per_seed = [float(e.rate(outcome)) for e in evaluations]
+        result[outcome] = {
+            "rate": i.estimate,
+            "per_seed": per_seed,
+            "low": i.low,
+            "high": i.high,
+            "method": i.method,
+        }
     return result

@@ -32,6 +32,7 @@ from thesis_lib.core.config import parameters_docstring, setting, validate
 from thesis_lib.core.profiles import budget
 from thesis_lib.core.runner import run_jobs
 from thesis_lib.core.seeding import spawn_seeds
+from thesis_lib.core.stats import Interval, crossed_interval, episode_interval
 from thesis_lib.navigation.batched import train_seeds
 from thesis_lib.navigation.controller import ReactiveController
 from thesis_lib.navigation.ddpg import DDPGConfig, DDPGResult, NetConfig, NoiseConfig, train
@@ -42,6 +43,9 @@ from thesis_lib.rl.rollout import run_episodes
 
 BASE_SEED = 2018
 EVAL_SEED = 5_300  # the fixed episodes of every evaluation suite (thesis sec. 5.3 is missing; REC)
+#: the held-out E0 episodes on which the working recipe is reported (claims C2b, C3b): the ladder was
+#: climbed, and every setting chosen, on EVAL_SEED's episodes; these were never used for a choice
+REPORT_SEED = 5_400
 SENSORS: tuple[str, ...] = ("laser", "depth")
 #: The suites of spec sec. 8.1 that every trained agent is evaluated on.
 EVAL_SUITES: tuple[str, ...] = ("E0", "E1", "E2", "E3", "E4-40", "E4-60")
@@ -344,6 +348,30 @@ class Evaluation:
     def mean_path_ratio(self) -> float:
         """Mean path length over the straight-line distance, over the goal episodes (NaN without one)."""
         return float(np.nanmean(self.path_ratio)) if np.isfinite(self.path_ratio).any() else float("nan")
+
+
+def outcome_table(evals: list[Evaluation], outcome: str = "goal") -> np.ndarray:
+    """The seeds x episodes 0/1 table of ``outcome`` of ``evals`` (one evaluation per seed, all on the
+    same fixed episodes: column ``k`` is the same layout for every seed)."""
+    if outcome not in OUTCOMES:
+        raise ValueError(f"outcome must be one of {OUTCOMES}, got {outcome!r}")
+    if len({e.outcome.size for e in evals}) != 1:
+        raise ValueError(
+            "the evaluations must share their episodes (one size), got sizes "
+            f"{[e.outcome.size for e in evals]}"
+        )
+    return np.array([e.outcome == outcome for e in evals], dtype=float)
+
+
+def outcome_interval(evals: list[Evaluation], outcome: str = "goal", *, fixed: bool = False) -> Interval:
+    """The rate of ``outcome`` over the seeds of ``evals`` and the same episodes, with its 95% interval
+    over seeds and layouts (:func:`~thesis_lib.core.stats.crossed_interval`); for a ``fixed`` policy
+    (the reactive controller: no training seed), Wilson's over its episodes."""
+    if fixed:
+        if len(evals) != 1:
+            raise ValueError(f"a fixed policy has one evaluation, got {len(evals)}")
+        return episode_interval(evals[0].outcome == outcome)
+    return crossed_interval(outcome_table(evals, outcome))
 
 
 #: Episodes of an evaluation played side by side, one env each (:mod:`thesis_lib.rl.rollout`).

@@ -24,6 +24,7 @@ import numpy as np
 from thesis_lib.core.profiles import budget, current_profile
 from thesis_lib.core.references import StoredRun, load, register_stored
 from thesis_lib.core.runner import run_jobs, warm_cache
+from thesis_lib.core.stats import Interval
 from thesis_lib.navigation import experiments as nav
 from thesis_lib.navigation.controller import ReactiveController
 from thesis_lib.navigation.env import suite
@@ -116,12 +117,37 @@ def depth_evaluation_jobs(profile: str | None) -> list[tuple[nav.EvalJob, int]]:
     ]
 
 
+def report_jobs(profile: str | None) -> list[tuple[str, tuple[nav.EvalJob, int]]]:
+    """``(agent, (E0 evaluation job, episode seed))``: the working agent (laser) and :data:`DEPTH` on the
+    held-out E0 episodes of :data:`~thesis_lib.navigation.experiments.REPORT_SEED`, never used to choose
+    a rung (claims C2b and C3b are reported on them)."""
+    jobs = []
+    for name, sensor in ((nav.WORKING, "laser"), (DEPTH, "depth")):
+        env, episodes = _e0(profile, sensor)
+        jobs += [
+            (
+                name,
+                (nav.agent_eval_job(profile, "working", sensor, seed, "E0", env, episodes), nav.REPORT_SEED),
+            )
+            for seed in nav.agent_seeds(profile, "working")
+        ]
+    return jobs
+
+
+def _controller(profile: str | None, sensor: str, seed: int) -> nav.Evaluation:
+    """The reactive controller reading ``sensor`` on the E0 episodes of ``seed``."""
+    env, episodes = _e0(profile, sensor)
+    return nav.evaluate_policy(ReactiveController(env), env, episodes=episodes, seed=seed)
+
+
 @dataclass(frozen=True)
 class Ladder:
     """Every rung's E0 evaluations (one per seed) and training curves, with the controller's E0
     evaluation on the same episodes; ``stored`` names the rungs read from the stored run. ``evals``
     also holds :data:`DEPTH`, the working recipe with the depth camera, scored on E0 with that camera,
-    and ``depth_controller`` is the controller reading the same camera."""
+    and ``depth_controller`` is the controller reading the same camera. ``report`` holds the working
+    agent and :data:`DEPTH` on the held-out E0 episodes (:func:`report_jobs`), ``report_controllers``
+    the controller with the laser and the depth camera on them."""
 
     rungs: tuple[str, ...]
     evals: dict[str, list[nav.Evaluation]]
@@ -130,6 +156,13 @@ class Ladder:
     stored: tuple[str, ...]
     provenance: str
     depth_controller: nav.Evaluation
+    report: dict[str, list[nav.Evaluation]]
+    report_controllers: tuple[nav.Evaluation, nav.Evaluation]
+
+    def interval(self, rung: str, outcome: str = "goal") -> Interval:
+        """The rate of ``outcome`` of ``rung`` over its seeds and the E0 episodes, with its 95% interval
+        over seeds and layouts (:func:`~thesis_lib.navigation.experiments.outcome_interval`)."""
+        return nav.outcome_interval(self.evals[rung], outcome)
 
     def pooled(self, rung: str, outcome: str = "goal") -> tuple[float, int]:
         """The rate of ``outcome`` over all the episodes of all the seeds of ``rung``, and their number."""
@@ -195,25 +228,29 @@ def precompute_calls(profile: str | None = None) -> tuple[list[tuple], list[tupl
     training += nav.training_calls(depth[0][0], tuple(s for _, s in depth))
     evaluation = [(nav.evaluate_run, job, seed) for _, (job, seed) in evaluation_jobs(profile, rungs)]
     evaluation += [(nav.evaluate_run, job, seed) for job, seed in depth_evaluation_jobs(profile)]
+    evaluation += [(nav.evaluate_run, job, seed) for _, (job, seed) in report_jobs(profile)]
     return training, evaluation
 
 
 def ladder(profile: str | None = None) -> Ladder:
-    """Train and score every rung the profile trains (cached), with the controller on the same episodes."""
+    """Train and score every rung the profile trains (cached), with the controller on the same episodes;
+    and the working recipe (laser and depth) and the controller on the held-out E0 episodes."""
     live = live_rungs(profile)
     curves, evals = _trained(profile, live)
     depth = depth_jobs(profile)  # trained first, once, so that the parallel evaluations read the cache
     nav.trained_seeds(depth[0][0], [s for _, s in depth], desc=f"ladder: {DEPTH}")
     evals[DEPTH] = run_jobs(nav.evaluate_run, depth_evaluation_jobs(profile), desc="ladder E0, depth")
-    controllers = []
-    for sensor in ("laser", "depth"):
-        env, episodes = _e0(profile, sensor)
-        controllers.append(
-            nav.evaluate_policy(ReactiveController(env), env, episodes=episodes, seed=nav.EVAL_SEED)
-        )
+    jobs = report_jobs(profile)
+    report = nav.grouped(
+        [name for name, _ in jobs], run_jobs(nav.evaluate_run, [j for _, j in jobs], desc="E0 held out")
+    )
+    controllers = [_controller(profile, sensor, nav.EVAL_SEED) for sensor in ("laser", "depth")]
+    held_out = tuple(_controller(profile, sensor, nav.REPORT_SEED) for sensor in ("laser", "depth"))
     stored, provenance = tuple(r for r in nav.RUNGS if r not in live), ""
     if stored:
         run = load(STORED_LADDER)
         more_curves, more_evals = _from_stored(run)
         curves, evals, provenance = curves | more_curves, evals | more_evals, run.describe()
-    return Ladder(nav.RUNGS, evals, curves, controllers[0], stored, provenance, controllers[1])
+    return Ladder(
+        nav.RUNGS, evals, curves, controllers[0], stored, provenance, controllers[1], report, held_out
+    )

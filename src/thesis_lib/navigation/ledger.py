@@ -4,12 +4,28 @@ the Part, and :func:`precompute`, which starts every run of the Part, two proces
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from thesis_lib.core.claims import ClaimRecord, Verdict, judge
+from thesis_lib.core.claims import (
+    MIN_SEEDS,
+    ClaimRecord,
+    Verdict,
+    all_of,
+    interval_verdict,
+    judge,
+)
 from thesis_lib.core.profiles import current_profile
 from thesis_lib.core.runner import warm_cache
-from thesis_lib.core.stats import rate_interval, wilson_interval
+from thesis_lib.core.stats import (
+    Interval,
+    crossed_interval,
+    difference_interval,
+    power_text,
+    seed_interval,
+    welch_interval,
+)
 from thesis_lib.navigation import ablation as ab
 from thesis_lib.navigation import deployment as navigation_deploy
 from thesis_lib.navigation import discrete as navigation_discrete
@@ -17,6 +33,8 @@ from thesis_lib.navigation import ladder as navigation_ladder
 from thesis_lib.navigation.ddpg import Actor, Critic, NetConfig, parameter_counts
 from thesis_lib.navigation.experiments import (
     BASE_SEED,
+    EVAL_SEED,
+    REPORT_SEED,
     SENSORS,
     Evaluation,
     agent_calls,
@@ -24,6 +42,8 @@ from thesis_lib.navigation.experiments import (
     evaluate_run,
     evaluation_jobs,
     evaluations,
+    outcome_interval,
+    outcome_table,
     sb3_config,
     sb3_run,
     sb3_td3_config,
@@ -142,68 +162,162 @@ def learned_verdict(m: tuple[float, float, float]) -> Verdict:
     return Verdict.PARTLY if _at_least(last - first, LEARNING_RISE) else Verdict.REFUTED
 
 
-# C2b (ch. 1, this book's ladder) --------------------------------------------------------------------
+# C2b, C3b (ch. 1, this book's ladder) ---------------------------------------------------------------
 
-#: issue 19's target for the working agent: pooled E0 goal rate, and the lower end of its 95% interval
-WORKING_GOAL, WORKING_LOW = 0.8, 0.7
+#: C2b's target for the working agent (a choice): the 95% interval of its E0 goal rate above this rate,
+#: and the interval of its gap to the reactive controller on the same episodes above 0
+WORKING_LOW = 0.7
+#: where C2b and C3b are measured: E0 episodes no choice of the ladder saw
+HELD_OUT = f"on the held-out E0 episodes (seed {REPORT_SEED}; the ladder was climbed on seed {EVAL_SEED}'s)"
 C2B_TOLERANCE = (
-    f"pooled E0 goal rate >= {WORKING_GOAL:.0%} with the 95% Wilson lower bound >= {WORKING_LOW:.0%}: a "
-    f"choice (issue 19's target); partly where the pooled rate reaches C2's {LEARNED:.0%}"
+    f"{HELD_OUT}: the 95% interval of the E0 goal rate (two-way t over seeds x layouts) wholly above "
+    f"{WORKING_LOW:.0%}, and "
+    "the interval of the gap to the reactive controller on the same episodes (paired by layout) wholly above "
+    f"0: a choice; refuted where either lies wholly below; inconclusive where one straddles; underpowered "
+    "on fewer than 5 seeds"
 )
 
 
-def pooled_e0(ladder, name: str, controller) -> tuple:
-    """(goal rate, Wilson low, high, seeds, episodes, collision rate, controller goal rate) of the
-    ladder's agent ``name`` on E0, pooled over its seeds, beside ``controller``'s evaluation."""
-    goal, n = ladder.pooled(name, "goal")
-    low, high = wilson_interval(goal, n)
-    collision, _ = ladder.pooled(name, "collision")
-    return goal, low, high, len(ladder.evals[name]), n, collision, controller.success
+@dataclass(frozen=True)
+class AgainstController:
+    """A learned agent's E0 goal rate over its seeds and the fixed E0 episodes, the reactive controller's
+    on the same episodes, and the gap between them paired by episode (C2b, C3b)."""
+
+    agent: Interval
+    controller: Interval
+    gap: Interval
+    collision: float
 
 
-def pooled_text(head: str, controller: str, m: tuple) -> str:
-    """C2b / C3b's measured text from :func:`pooled_e0`'s tuple ``m``: ``head`` names the agent and opens
-    the bracket of its seeds, ``controller`` says which sensor the controller reads."""
-    return (
-        f"{head}{m[3]} seeds, pooled over {m[4]} episodes): E0 goal {m[0]:.0%} (95% {m[1]:.0%} to "
-        f"{m[2]:.0%}), collision {m[5]:.0%}; the reactive controller{controller} on the same episodes "
-        f"{m[6]:.0%}"
+def against_controller(evals: list[Evaluation], controller: Evaluation) -> AgainstController:
+    """:class:`AgainstController` of ``evals`` (one per seed) beside ``controller``'s evaluation."""
+    return AgainstController(
+        outcome_interval(evals),
+        outcome_interval([controller], fixed=True),
+        difference_interval(outcome_table(evals), outcome_table([controller])),
+        float(outcome_table(evals, "collision").mean()),
     )
 
 
-def working_e0(ladder) -> tuple:
-    """:func:`pooled_e0` of the ladder's last rung (the working agent, laser)."""
-    return pooled_e0(ladder, ladder.rungs[-1], ladder.controller)
+def against_text(head: str, controller: str, m: AgainstController, target: float) -> str:
+    """C2b / C3b's measured text: ``head`` names the agent, ``controller`` the controller's sensor."""
+    text = (
+        f"{head}, on held-out E0 episodes (never used for a choice): goal {m.agent.text()}, collision "
+        f"{m.collision:.0%}; the reactive controller{controller} on the same episodes {m.controller.text()}; "
+        f"gap to it {m.gap.text('+.0%')}"
+    )
+    if m.agent.n_seeds < MIN_SEEDS:
+        return (
+            f"{text}; underpowered: against {target:.0%}, {power_text(m.agent, size=target)}; against the "
+            f"controller, {power_text(m.gap)}"
+        )
+    return text
 
 
-def working_verdict(m: tuple) -> Verdict:
-    """C2b: confirmed at issue 19's target (rate and lower bound); partly where the pooled rate reaches
-    the ledger's "learned" criterion; else refuted within the budget."""
-    if _at_least(m[0], WORKING_GOAL) and _at_least(m[1], WORKING_LOW):
-        return Verdict.CONFIRMED
-    return Verdict.PARTLY if _at_least(m[0], LEARNED) else Verdict.REFUTED
+def working_e0(ladder) -> AgainstController:
+    """:func:`against_controller` of the working agent (laser) on the held-out E0 episodes, which no
+    choice of the ladder saw (:func:`~thesis_lib.navigation.ladder.report_jobs`)."""
+    return against_controller(ladder.report[ladder.rungs[-1]], ladder.report_controllers[0])
 
 
-#: C3b: issue 19's target for the working recipe with the depth camera (a choice)
+def working_verdict(m: AgainstController) -> Verdict:
+    """C2b: the goal rate's interval above :data:`WORKING_LOW` and the gap's above 0
+    (:func:`~thesis_lib.core.claims.interval_verdict`, both parts)."""
+    return all_of(interval_verdict(m.agent, size=WORKING_LOW), interval_verdict(m.gap))
+
+
+#: C3b's target for the working recipe with the depth camera (a choice)
 DEPTH_GOAL = 0.6
 C3B_TOLERANCE = (
-    f"pooled E0 goal rate >= {DEPTH_GOAL:.0%} (depth camera): a choice (issue 19's target); partly where "
-    f"the pooled rate reaches C2's {LEARNED:.0%}"
+    f"{HELD_OUT}: the 95% interval of the E0 goal rate (two-way t over seeds x layouts) wholly above "
+    f"{DEPTH_GOAL:.0%} "
+    "(depth camera): a choice; refuted where it lies wholly below; inconclusive where it straddles; "
+    "underpowered on fewer than 5 seeds"
 )
 
 
-def depth_e0(ladder) -> tuple:
-    """:func:`pooled_e0` of the working recipe with the depth camera
-    (:data:`thesis_lib.navigation.ladder.DEPTH`), beside the controller reading the same camera."""
-    return pooled_e0(ladder, navigation_ladder.DEPTH, ladder.depth_controller)
+def depth_e0(ladder) -> AgainstController:
+    """:func:`against_controller` of the working recipe with the depth camera
+    (:data:`thesis_lib.navigation.ladder.DEPTH`) on the held-out E0 episodes, beside the controller
+    reading the same camera."""
+    return against_controller(ladder.report[navigation_ladder.DEPTH], ladder.report_controllers[1])
 
 
-def depth_verdict(m: tuple) -> Verdict:
-    """C3b: confirmed at issue 19's depth target; partly where the pooled rate reaches the ledger's
-    "learned" criterion; else refuted within the budget."""
-    if _at_least(m[0], DEPTH_GOAL):
-        return Verdict.CONFIRMED
-    return Verdict.PARTLY if _at_least(m[0], LEARNED) else Verdict.REFUTED
+def depth_verdict(m: AgainstController) -> Verdict:
+    """C3b: the goal rate's interval above :data:`DEPTH_GOAL`."""
+    return interval_verdict(m.agent, size=DEPTH_GOAL)
+
+
+def against_intervals(m: AgainstController) -> dict[str, Interval]:
+    return {
+        "agent E0 goal rate": m.agent,
+        "controller E0 goal rate": m.controller,
+        "gap to the controller": m.gap,
+    }
+
+
+# comparisons of two settings (C6, C8, C13-C15) ----------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Setting A against setting B: each one's interval over its seeds and the difference's (A - B)."""
+
+    a: Interval
+    b: Interval
+    difference: Interval
+
+
+def outcome_comparison(a: list[Evaluation], b: list[Evaluation], outcome: str = "goal") -> Comparison:
+    """The rate of ``outcome`` of A and B (one evaluation per seed each, all on the same fixed episodes),
+    their difference paired by episode (:func:`~thesis_lib.core.stats.difference_interval`)."""
+    return Comparison(
+        outcome_interval(a, outcome),
+        outcome_interval(b, outcome),
+        difference_interval(outcome_table(a, outcome), outcome_table(b, outcome)),
+    )
+
+
+def seed_comparison(a, b, bounds=(-np.inf, np.inf)) -> Comparison:
+    """A per-seed statistic of A and B (one value per seed each): t intervals, Welch's for the difference."""
+    width = bounds[1] - bounds[0]
+    return Comparison(
+        seed_interval(a, bounds=bounds),
+        seed_interval(b, bounds=bounds),
+        welch_interval(a, b, bounds=(-width, width)),
+    )
+
+
+def tell(m: Comparison) -> str:
+    """How A stands to B by the interval of their difference: ``"is above"``, ``"is below"``, or
+    ``"cannot be told apart from"`` (overlap is not "no effect": the runs cannot decide)."""
+    d = m.difference
+    if d.defined and d.low > 0:
+        return "is above"
+    if d.defined and d.high < 0:
+        return "is below"
+    return "cannot be told apart from"
+
+
+def comparison_text(m: Comparison, spec: str = ".0%") -> str:
+    """``"40% (...) vs 20% (...); difference +20% (...)"``, and whether the two can be told apart."""
+    d = m.difference
+    if not d.defined:
+        tell = "one seed a side: no interval over seeds, so the runs cannot tell them apart"
+    elif d.low > 0 or d.high < 0:
+        tell = "the interval of the difference excludes 0"
+    else:
+        tell = "the interval of the difference contains 0: these runs cannot tell them apart"
+    return f"{m.a.text(spec)} vs {m.b.text(spec)}; difference {d.text('+' + spec)}: {tell}"
+
+
+def comparison_verdict(m: Comparison) -> Verdict:
+    """A claim that A is higher than B: :func:`~thesis_lib.core.claims.interval_verdict` of the difference."""
+    return interval_verdict(m.difference)
+
+
+def comparison_intervals(m: Comparison, a: str = "A", b: str = "B") -> dict[str, Interval]:
+    return {a: m.a, b: m.b, f"{a} - {b}": m.difference}
 
 
 # C4 (sec. 5.2.1, Table 5.1) -------------------------------------------------------------------------
@@ -244,28 +358,50 @@ WA, RAW = "working agent", "raw distance"  # names of the working agent's ablati
 #: the share of its own E0 success that the 1/d agent must keep in the bigger worlds E4 (REC)
 C6_KEEP = 0.5
 C6_TOLERANCE = (
-    f"{NO_MARGIN}: 1/d succeeds more often than raw d on E4 (mean of 40 and 60 m); and 1/d keeps >= "
-    f"{C6_KEEP:.0%} of its own E0 success there (a choice; an E0 success of 0 fails it); one of the two: "
-    "partly"
+    "1/d succeeds more often than raw d on E4 (40 and 60 m together): the 95% interval of the difference "
+    f"(paired by episode, over seeds) wholly above 0; and 1/d keeps >= {C6_KEEP:.0%} of its own E0 success "
+    f"there (a choice): the t interval over seeds of E4 - {C6_KEEP:.0%} x E0 wholly above 0; one of the two: "
+    "partly; underpowered on fewer than 5 seeds"
 )
 
 
-def c6_verdict(m: tuple[float, float, float]) -> Verdict:
-    """C6 from (E4 success with 1/d, with raw d, E0 success with 1/d)."""
-    kept = m[2] > 0 and _at_least(m[0], C6_KEEP * m[2])
-    return _relative_verdict(int(m[0] > m[1]) + int(kept), 2)
+@dataclass(frozen=True)
+class C6Measure:
+    """C6 / C6b: E4 success with 1/d against raw d, and what 1/d keeps of its E0 success on E4."""
+
+    e4: Comparison
+    keep: Interval
 
 
-def c6_text(m: tuple[float, float, float]) -> str:
-    """C6 / C6b's measured text from (E4 success with 1/d, with raw d, E0 success with 1/d)."""
-    return f"E4 success (mean of 40 and 60 m) 1/d {m[0]:.0%} vs raw d {m[1]:.0%}; 1/d on E0 {m[2]:.0%}"
+def c6_measure(evals: dict, reciprocal: str, raw: str) -> C6Measure:
+    """:class:`C6Measure` from ``evals[(name, suite)]`` (one evaluation per seed) of the agents named."""
+
+    def e4(name: str) -> np.ndarray:  # the E4-40 and E4-60 episodes side by side, one row per seed
+        return np.hstack([outcome_table(evals[(name, s)]) for s in ("E4-40", "E4-60")])
+
+    with_d, without = e4(reciprocal), e4(raw)
+    kept = with_d.mean(axis=1) - C6_KEEP * outcome_table(evals[(reciprocal, "E0")]).mean(axis=1)
+    comparison = Comparison(
+        crossed_interval(with_d), crossed_interval(without), difference_interval(with_d, without)
+    )
+    return C6Measure(comparison, seed_interval(kept, bounds=(-1.0, 1.0)))
 
 
-def c6b_measure(wab: ab.AblationResults) -> tuple[float, float, float]:
-    """C6b, C6 on the working agent, from its ablations (:func:`~.ablation.working_ablations`): E4
-    success with 1/d (mean of 40 and 60 m), with raw d, and E0 success with 1/d; means over seeds."""
-    e4 = [_mean([_success(wab.evals[(name, s)]) for s in ("E4-40", "E4-60")]) for name in (WA, RAW)]
-    return e4[0], e4[1], _success(wab.evals[(WA, "E0")])
+def c6_verdict(m: C6Measure) -> Verdict:
+    """C6 / C6b: both parts by :func:`~thesis_lib.core.claims.interval_verdict`."""
+    return all_of(comparison_verdict(m.e4), interval_verdict(m.keep))
+
+
+def c6_text(m: C6Measure) -> str:
+    """C6 / C6b's measured text."""
+    return (
+        f"E4 success (40 and 60 m) 1/d vs raw d: {comparison_text(m.e4)}; 1/d's E4 success minus "
+        f"{C6_KEEP:.0%} of its E0 success {m.keep.text('+.0%')}"
+    )
+
+
+def c6_intervals(m: C6Measure) -> dict[str, Interval]:
+    return {**comparison_intervals(m.e4, "E4 1/d", "E4 raw d"), "E4 - half E0 (1/d)": m.keep}
 
 
 # C7 (sec. 5.2.2) ------------------------------------------------------------------------------------
@@ -287,14 +423,31 @@ def c7_verdict(m: tuple[float, float, float, float]) -> Verdict:
 # C8 (sec. 5.2.2, a consequence) ---------------------------------------------------------------------
 
 C8_TOLERANCE = (
-    f"{NO_MARGIN}: under the product -d n^2 a lower mean clearance and a higher collision rate on E0 than "
-    "under the ratio -d/n^2; one of the two: partly"
+    "under the product -d n^2 a lower mean clearance on E0 than under the ratio -d/n^2 (Welch-Hsu t interval "
+    "of the difference of the per-seed means wholly below 0) and a higher collision rate (the interval of "
+    "the difference, paired by episode, wholly above 0); one of the two: partly; underpowered on fewer than "
+    "5 seeds"
 )
 
 
-def c8_verdict(m: tuple[float, float, float, float]) -> Verdict:
-    """C8 from (clearance product, ratio, collisions product, ratio)."""
-    return _relative_verdict(int(m[0] < m[1]) + int(m[2] > m[3]), 2)
+@dataclass(frozen=True)
+class C8Measure:
+    """C8: mean clearance and collision rate on E0 under the product reading against the ratio."""
+
+    clearance: Comparison
+    collision: Comparison
+
+
+def c8_verdict(m: C8Measure) -> Verdict:
+    """C8: lower clearance and more collisions under the product (both by interval)."""
+    return all_of(interval_verdict(m.clearance.difference, direction=-1), comparison_verdict(m.collision))
+
+
+def c8_text(m: C8Measure) -> str:
+    return (
+        f"mean clearance (m) product vs ratio {comparison_text(m.clearance, '.2f')}; collisions "
+        f"{comparison_text(m.collision)}"
+    )
 
 
 # C9 (sec. 5.2.3) ------------------------------------------------------------------------------------
@@ -395,73 +548,57 @@ def c12_text(m: dict) -> str:
 def separated_tolerance(a: str, b: str) -> str:
     """The tolerance of a claim that setting ``a`` succeeds more often than ``b``."""
     return (
-        f"E0 goal rates of {a} and {b} decided only by disjoint 95% intervals (Wilson over the episodes of "
-        "one seed, bootstrap over several: the noise floor of these runs); overlapping intervals: not "
-        "testable"
+        f"E0 goal rate of {a} minus {b}: the 95% interval of the difference (two-way t over seeds x "
+        "layouts, paired by episode) wholly above 0 confirms, wholly below refutes, a straddle is "
+        "inconclusive; underpowered on fewer than 5 seeds"
     )
 
 
-def success_interval(evals: list[Evaluation]) -> tuple[float, float, float]:
-    """The goal rate of ``evals`` (one per seed) and its 95% interval (:func:`stats.rate_interval`)."""
-    return rate_interval(np.array([e.success for e in evals]), len(evals[0].outcome))
+def c15_text(m: Comparison) -> str:
+    """C15 / C15b's measured text from the goal rates with and without batch normalisation."""
+    return f"E0 success with BN vs without: {comparison_text(m)}"
 
 
-def separated_verdict(m: tuple[tuple[float, float, float], tuple[float, float, float]]) -> Verdict:
-    """A claim that setting A succeeds more often than setting B, from their (rate, low, high): confirmed
-    or refuted only when the two 95% intervals are disjoint; where they overlap, the runs cannot tell."""
-    (a, a_low, a_high), (b, b_low, b_high) = m
-    if a_low > b_high:
-        return Verdict.CONFIRMED
-    if b_low > a_high:
-        return Verdict.REFUTED
-    return Verdict.NOT_TESTABLE
-
-
-def separated_text(m: tuple[tuple[float, float, float], ...]) -> str:
-    """``"3% (1%-8%)"``-style rates, and whether the intervals overlap."""
-    rates = " vs ".join(f"{r:.0%} ({low:.0%}-{high:.0%})" for r, low, high in m)
-    tell = (
-        "overlap, so these runs cannot tell the settings apart"
-        if separated_verdict(m) is Verdict.NOT_TESTABLE
-        else "are disjoint"
-    )
-    return f"{rates}; the 95% intervals {tell}"
-
-
-def c15_text(m: tuple[tuple[float, float, float], tuple[float, float, float]]) -> str:
-    """C15 / C15b's measured text from the goal rates and intervals with and without batch normalisation."""
-    return f"E0 success with BN vs without: {separated_text(m)}"
-
-
-def c15b_measure(wab: ab.AblationResults) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-    """C15b, C15 on the working agent: the E0 goal rates and 95% intervals (:func:`success_interval`)
-    with batch normalisation and with the working agent's plain networks."""
-    return success_interval(wab.evals[("batch normalisation", "E0")]), success_interval(wab.evals[(WA, "E0")])
+def c15b_measure(wab: ab.AblationResults) -> Comparison:
+    """C15b, C15 on the working agent: E0 goal rates with batch normalisation and with the working agent's
+    plain networks (:func:`outcome_comparison`)."""
+    return outcome_comparison(wab.evals[("batch normalisation", "E0")], wab.evals[(WA, "E0")])
 
 
 # C14 (ch. 1) ----------------------------------------------------------------------------------------
 
 C14_TOLERANCE = (
-    f"{NO_MARGIN}: DDPG's E0 success >= the 5 x 3 DQN's, and its path ratio (goals only) no longer; one of "
-    "the two: partly; where an agent has no path ratio (no goal), success alone: more goals confirm, "
-    "fewer or as many refute, no goal for either: not testable"
+    "DDPG's E0 success above the 5 x 3 DQN's (the interval of the difference, paired by episode, wholly "
+    "above 0) and its path ratio (goals only) shorter (Welch-Hsu interval of the difference of per-seed "
+    "means wholly below 0); one of the two: partly; where an agent reached no goal (no path ratio), success "
+    "alone; underpowered on fewer than 5 seeds"
 )
 
 
-def c14_verdict(m: tuple[float, float, float, float]) -> Verdict:
-    """C14 from (DDPG success, DQN success, DDPG path ratio, DQN path ratio): continuous control is
-    borne out by as many goals as the discrete agent, and by paths no longer than its where both
-    reach goals (a path ratio of an agent with no goal does not count)."""
-    success = int(m[0] >= m[1])
-    if not (np.isfinite(m[2]) and np.isfinite(m[3])):
-        return (
-            Verdict.NOT_TESTABLE
-            if m[0] == m[1] == 0
-            else Verdict.CONFIRMED
-            if m[0] > m[1]
-            else Verdict.REFUTED
-        )
-    return _relative_verdict(success + int(m[2] <= m[3]), 2)
+@dataclass(frozen=True)
+class C14Measure:
+    """C14: E0 success and path ratio of DDPG against the discrete-action DQN (``path`` None where an
+    agent has no path ratio: it reached no goal)."""
+
+    success: Comparison
+    path: Comparison | None
+
+
+def c14_measure(ddpg: list[Evaluation], dqn: list[Evaluation]) -> C14Measure:
+    ratios = [np.array([e.mean_path_ratio for e in evals]) for evals in (ddpg, dqn)]
+    path = seed_comparison(*ratios) if all(np.isfinite(r).all() for r in ratios) else None
+    return C14Measure(outcome_comparison(ddpg, dqn), path)
+
+
+def c14_verdict(m: C14Measure) -> Verdict:
+    """C14: more goals than the discrete agent, and shorter paths where both reach goals."""
+    success = comparison_verdict(m.success)
+    return success if m.path is None else all_of(success, interval_verdict(m.path.difference, direction=-1))
+
+
+def c14_text(m: C14Measure) -> str:
+    path = "no path ratio (an agent reached no goal)" if m.path is None else comparison_text(m.path, ".2f")
+    return f"E0 success DDPG vs DQN {comparison_text(m.success)}; path ratio (goals) {path}"
 
 
 # not run under a profile ----------------------------------------------------------------------------
@@ -507,6 +644,10 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     def e0(name: str, stat) -> float:
         return _mean([stat(e) for e in abl.evals[(name, "E0")]])
 
+    def clearance(name: str) -> np.ndarray:
+        """The per-seed mean clearance on E0 of the ablation ``name``."""
+        return np.array([np.mean(e.mean_clearance) for e in abl.evals[(name, "E0")]])
+
     def slow(rule: str) -> float:
         return _mean([r.slow_fraction for r in early[rule]])
 
@@ -515,10 +656,6 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
 
     template, mu0 = "template, µ_v = 0.5 (Table 5.1)", "template, µ_v = 0"
     eps_last = float(np.mean(thesis_laser.values["epsilon"][:, -1]))
-    e4 = {
-        name: _mean([_success(abl.evals[(name, s)]) for s in ("E4-40", "E4-60")])
-        for name in ("baseline", "raw distance")
-    }
     working = {sensor: agent_label("working", sensor) for sensor in SENSORS}
     unsensed = {
         sensor: _mean([e.unsensed.mean() for s in ("E0", "E1") for e in table[(label, s)]])
@@ -577,6 +714,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             measured=(counts, finite),
             predicate=c1_verdict,
             tolerance=C1_TOLERANCE,
+            kind="check",
             fmt=lambda m: (
                 f"full-width totals {m[0][0]:,} / {m[0][1]:,}; the book-profile runs train with "
                 f"finite critic losses: {m[1]}"
@@ -598,17 +736,18 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C2b",
-            statement="DDPG's actor-critic, with the ladder's changes to the thesis's recipe (plain "
-            "networks, a progress reward, persistent exploration, TD3's learner settings and fixes, two "
-            "updates per env step), learns "
-            "map-less navigation from the same 18-D state (criterion REC, issue 19: E0 goal rate >= "
-            f"{WORKING_GOAL:.0%} pooled over the seeds, 95% lower bound >= {WORKING_LOW:.0%})",
+            statement="An actor-critic trained off-policy as the ladder's last rung (TD3: DDPG with twin "
+            "critics, target smoothing and delayed actor updates, plain networks, a progress reward, "
+            "persistent exploration, two updates per env step) learns map-less navigation from the same "
+            "18-D state, above the reactive controller (criterion REC: E0 goal rate above "
+            f"{WORKING_LOW:.0%} and above the controller's on the same episodes, each by its 95% interval)",
             source="thesis 001 ch. 1; not the thesis's recipe (this book's ladder)",
             thesis_value=MISSING,
             measured=working_e0(steps_ladder),
             predicate=working_verdict,
             tolerance=C2B_TOLERANCE,
-            fmt=lambda m: pooled_text("working agent (laser, ", "", m),
+            fmt=lambda m: against_text("working agent (laser)", "", m, WORKING_LOW),
+            intervals=against_intervals,
         ),
         judge(
             id="C3",
@@ -626,14 +765,18 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         ),
         judge(
             id="C3b",
-            statement="The working recipe (C2b) trains a depth-camera agent too (criterion REC, issue 19: E0 "
-            f"goal rate >= {DEPTH_GOAL:.0%} pooled over the seeds)",
+            statement="The working recipe (C2b) trains a depth-camera agent too (criterion REC: the 95% "
+            "interval "
+            f"of its E0 goal rate above {DEPTH_GOAL:.0%})",
             source="thesis 001 sec. 5.2.1, Fig 5.2b; not the thesis's recipe (this book's ladder)",
             thesis_value=MISSING,
             measured=depth_e0(steps_ladder),
             predicate=depth_verdict,
             tolerance=C3B_TOLERANCE,
-            fmt=lambda m: pooled_text("working recipe, depth camera (", " with the depth camera", m),
+            fmt=lambda m: against_text(
+                "working recipe, depth camera", " with the depth camera", m, DEPTH_GOAL
+            ),
+            intervals=against_intervals,
         ),
         judge(
             id="C4",
@@ -650,6 +793,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             ),
             predicate=c4_verdict,
             tolerance=C4_TOLERANCE,
+            kind="check",
             fmt=lambda m: (
                 f"steps below 0.05: {m[0]:.1%} (Table 5.1) vs {m[1]:.1%} (mu_v = 0), true OU "
                 f"{m[4]:.1%}; early time-outs {m[2]:.0%} vs {m[3]:.0%}"
@@ -679,10 +823,11 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "larger distances of bigger worlds (40 x 40, 60 x 60 m), better than a raw distance input",
             source="thesis 001 sec. 5.2.1",
             thesis_value=None,
-            measured=(e4["baseline"], e4["raw distance"], e0("baseline", lambda e: e.success)),
+            measured=c6_measure(abl.evals, "baseline", "raw distance"),
             predicate=c6_verdict,
             tolerance=C6_TOLERANCE,
             fmt=lambda m: c6_text(m) + seeds_note,
+            intervals=c6_intervals,
         ),
         judge(
             id="C6b",
@@ -690,9 +835,10 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "bigger worlds E4 better than with a raw distance input",
             source="thesis 001 sec. 5.2.1; this book, ch. 1",
             thesis_value=None,
-            measured=c6b_measure(wab),
+            measured=c6_measure(wab.evals, WA, RAW),
             predicate=c6_verdict,
             tolerance=C6_TOLERANCE,
+            intervals=c6_intervals,
             fmt=lambda m: from_working(c6_text(m), (RAW,)),
         ),
         if_run(
@@ -720,18 +866,21 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "lower clearance and more collisions than under the ratio -d/n^2",
             source="thesis 001 sec. 5.2.2 (consequence)",
             thesis_value=None,
-            measured=(
-                e0("product reward", lambda e: np.mean(e.mean_clearance)),
-                e0("baseline", lambda e: np.mean(e.mean_clearance)),
-                e0("product reward", lambda e: e.rate("collision")),
-                e0("baseline", lambda e: e.rate("collision")),
+            measured=C8Measure(
+                seed_comparison(
+                    *(clearance(n) for n in ("product reward", "baseline")), bounds=(0.0, np.inf)
+                ),
+                outcome_comparison(
+                    abl.evals[("product reward", "E0")], abl.evals[("baseline", "E0")], "collision"
+                ),
             ),
             predicate=c8_verdict,
             tolerance=C8_TOLERANCE,
-            fmt=lambda m: (
-                f"mean clearance {m[0]:.2f} m (product) vs {m[1]:.2f} m (ratio); collisions "
-                f"{m[2]:.0%} vs {m[3]:.0%}" + seeds_note
-            ),
+            fmt=lambda m: c8_text(m) + seeds_note,
+            intervals=lambda m: {
+                **comparison_intervals(m.clearance, "clearance product", "clearance ratio"),
+                **comparison_intervals(m.collision, "collisions product", "collisions ratio"),
+            },
         ),
         if_run(
             ("contact termination",),
@@ -802,15 +951,15 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "better learning and generalisation than one fixed layout",
             source="thesis 001 sec. 5.2.3",
             thesis_value=None,
-            measured=lambda: (
-                success_interval(abl.evals[("baseline", "E0")]),
-                success_interval(abl.evals[("fixed layout", "E0")]),
+            measured=lambda: outcome_comparison(
+                abl.evals[("baseline", "E0")], abl.evals[("fixed layout", "E0")]
             ),
-            predicate=separated_verdict,
+            predicate=comparison_verdict,
             tolerance=separated_tolerance("random layouts", "one fixed layout"),
             fmt=lambda m: (
-                f"success on unseen E0 layouts, random layouts vs one fixed layout: {separated_text(m)}"
+                f"success on unseen E0 layouts, random layouts vs one fixed layout: {comparison_text(m)}"
             ),
+            intervals=lambda m: comparison_intervals(m, "random layouts", "fixed layout"),
         ),
         judge(
             id="C14",
@@ -818,18 +967,11 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "the robot's movements: DDPG against a DQN over a 5 x 3 action grid, same world, steps and seed",
             source="thesis 001 ch. 1",
             thesis_value=None,
-            measured=(
-                e0("baseline", lambda e: e.success),
-                _mean([r.e0.success for r in discrete]),
-                e0("baseline", lambda e: e.mean_path_ratio),
-                _mean([r.e0.mean_path_ratio for r in discrete]),
-            ),
+            measured=c14_measure(abl.evals[("baseline", "E0")], [r.e0 for r in discrete]),
             predicate=c14_verdict,
             tolerance=C14_TOLERANCE,
-            fmt=lambda m: (
-                f"E0 success DDPG {m[0]:.0%} vs DQN {m[1]:.0%}; path ratio (goals) {m[2]:.2f} vs "
-                f"{m[3]:.2f}" + seeds_note
-            ),
+            fmt=lambda m: c14_text(m) + seeds_note,
+            intervals=lambda m: comparison_intervals(m.success, "DDPG success", "DQN success"),
         ),
         if_run(
             ("no normalisation",),
@@ -837,13 +979,13 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             statement="Batch normalisation helps (the thesis's design choice)",
             source="thesis 001 sec. 4.1, 5.2.4",
             thesis_value=None,
-            measured=lambda: (
-                success_interval(abl.evals[("baseline", "E0")]),
-                success_interval(abl.evals[("no normalisation", "E0")]),
+            measured=lambda: outcome_comparison(
+                abl.evals[("baseline", "E0")], abl.evals[("no normalisation", "E0")]
             ),
-            predicate=separated_verdict,
+            predicate=comparison_verdict,
             tolerance=separated_tolerance("batch normalisation", "no normalisation"),
             fmt=c15_text,
+            intervals=lambda m: comparison_intervals(m, "batch normalisation", "no normalisation"),
         ),
         judge(
             id="C15b",
@@ -852,8 +994,9 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             source="thesis 001 sec. 4.1, 5.2.4; this book, ch. 1",
             thesis_value=None,
             measured=c15b_measure(wab),
-            predicate=separated_verdict,
+            predicate=comparison_verdict,
             tolerance=separated_tolerance("batch normalisation", "the working agent's plain networks"),
+            intervals=lambda m: comparison_intervals(m, "batch normalisation", "plain networks"),
             fmt=lambda m: from_working(c15_text(m), ("batch normalisation",)),
         ),
     ]

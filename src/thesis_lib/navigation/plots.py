@@ -2,7 +2,7 @@
 
 Every function takes the plain data that :mod:`thesis_lib.navigation.experiments` (or
 :mod:`~thesis_lib.navigation.ablation`, :mod:`~thesis_lib.navigation.ladder`) returned and gives back a
-``matplotlib.figure.Figure``. Curves over seeds are the mean with a 95% bootstrap band (one seed:
+``matplotlib.figure.Figure``. Curves over seeds are the mean with a 95% t band (one seed:
 the line alone).
 """
 
@@ -14,7 +14,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from thesis_lib.core.registry import register_figure
-from thesis_lib.core.stats import rate_interval, wilson_interval
 from thesis_lib.core.style import band, use_style
 from thesis_lib.navigation import (
     ablation,
@@ -101,8 +100,10 @@ def plot_training(curves: dict[str, Any]) -> plt.Figure:
 
 
 def _rates_with_ci(evals: list[Any], outcome: str) -> tuple[float, float, float]:
-    """Mean rate over seeds and a 95% interval: bootstrap over seeds, or Wilson over episodes for one seed."""
-    return rate_interval(np.array([e.rate(outcome) for e in evals]), len(evals[0].outcome))
+    """The rate over seeds and episodes and its 95% interval (:func:`~.experiments.outcome_interval`:
+    two-way t over seeds and layouts; Wilson over the episodes of one seed)."""
+    i = experiments.outcome_interval(evals, outcome)
+    return i.estimate, i.low, i.high
 
 
 def _outcome_bars(ax: plt.Axes, groups: list[str], evals: dict[str, list[Any]]) -> None:
@@ -278,8 +279,8 @@ def plot_ablations(results: Any) -> plt.Figure:
 
 def plot_working_ablations(results: Any) -> plt.Figure:
     """The working agent and each of its ablations, one panel per suite they are scored on (goal,
-    collision and time-out rates pooled over the seeds, 95% Wilson intervals over their episodes), and
-    their evaluations while training."""
+    collision and time-out rates over the seeds and episodes, with 95% two-way t intervals over seeds and
+    layouts), and their evaluations while training."""
     use_style()
     suites = list(dict.fromkeys(suite for _, suite in results.evals))
     fig, axes = plt.subplots(1, len(suites) + 1, figsize=(4.2 * (len(suites) + 1), 4.2))
@@ -287,9 +288,8 @@ def plot_working_ablations(results: Any) -> plt.Figure:
     for ax, suite_name in zip(axes, suites):
 
         def pooled(name: str, outcome: str, suite_name: str = suite_name) -> tuple[float, float, float]:
-            outcomes = np.concatenate([e.outcome for e in results.evals[(name, suite_name)]])
-            rate = float(np.mean(outcomes == outcome))
-            return rate, *wilson_interval(rate, outcomes.size)
+            i = experiments.outcome_interval(results.evals[(name, suite_name)], outcome)
+            return i.estimate, i.low, i.high
 
         _interval_bars(ax, results.names, pooled)
         ax.set_xticks(
@@ -347,15 +347,15 @@ def plot_headline(groups: dict[str, list[Any]]) -> plt.Figure:
 
 
 def plot_ladder(data: Any) -> plt.Figure:
-    """Issue 19's ladder: E0 outcomes of every rung, pooled over its seeds with 95% Wilson intervals,
-    the reactive controller on the same episodes as a level line; and each rung's evaluations while
+    """The ladder: E0 outcomes of every rung over its seeds, with 95% two-way t intervals over seeds and
+    layouts, the reactive controller on the same episodes as a level line; and each rung's evaluations while
     training."""
     use_style()
     fig, (bars, curves) = plt.subplots(1, 2, figsize=(13, 4.6), gridspec_kw={"width_ratios": [1.5, 1]})
 
     def pooled(rung: str, outcome: str) -> tuple[float, float, float]:
-        rate, n = data.pooled(rung, outcome)
-        return rate, *wilson_interval(rate, n)
+        i = data.interval(rung, outcome)
+        return i.estimate, i.low, i.high
 
     _interval_bars(bars, list(data.rungs), pooled)
     controller = data.controller.success

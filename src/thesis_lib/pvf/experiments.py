@@ -735,7 +735,7 @@ class SummaryRow:
 
 
 def summary(ids: list[str], profile: str | None = None) -> list[SummaryRow]:
-    """Convergence, final performance (mean and 95% bootstrap interval over seeds) of experiments."""
+    """Convergence, final performance (mean and 95% t interval over seeds) of experiments."""
     rows = []
     for id in ids:
         for target in range(len(EXPERIMENTS[id].targets)):

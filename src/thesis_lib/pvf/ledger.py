@@ -89,6 +89,9 @@ _ORDER = "orderings compare means over seeds with no margin (spec sec. 7: check 
 _LINEAR = "a choice for an identity of linear algebra, orders of magnitude above float64 round-off"
 
 #: Each claim's tolerance: what counts as agreement, and where the numbers come from.
+#: the rows that are identities of linear algebra (C22, C23, C25): only a bug can fail them, so they
+#: are checks of the code, not claims (:mod:`thesis_lib.core.claims`)
+CODE_CHECKS = ("C22", "C23", "C25")
 TOLERANCES: dict[str, str] = {
     "C1": (
         f"±{C1_TOLERANCE:g} on the largest gap (five goals and the block's two ends): the spec's choice "
@@ -215,6 +218,7 @@ def claims(profile: str | None = None) -> list:
 
     def add(cid: str, measured, predicate, tolerance: str, fmt=str) -> None:
         statement, source, thesis_value = CLAIM_TEXT[cid]
+        kind = "check" if cid in CODE_CHECKS else "claim"
         records.append(
             judge(
                 id=cid,
@@ -225,6 +229,7 @@ def claims(profile: str | None = None) -> list:
                 measured=measured,
                 predicate=predicate,
                 fmt=fmt,
+                kind=kind,
             )
         )
 

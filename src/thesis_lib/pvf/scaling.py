@@ -478,7 +478,7 @@ def _summary_row(id: str, results: list[TargetRun], thesis: str) -> SummaryRow:
 
 
 def larger_summary(profile: str | None = None) -> list[SummaryRow]:
-    """Convergence and final performance (mean, 95% bootstrap interval over seeds) of every larger-domain
+    """Convergence and final performance (mean, 95% t interval over seeds) of every larger-domain
     experiment; ``thesis`` holds what the thesis reports for the three-rooms counterpart."""
     rows = []
     for id, (_, counterpart, target) in LARGER.items():
