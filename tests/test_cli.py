@@ -133,3 +133,13 @@ def test_execute_runs_one_notebook_and_keeps_its_figures(tmp_path, capsys):
     assert any("image/png" in o.get("data", {}) for o in outputs)
     assert main(["execute", str(ROOT / "README.md")]) == 2
     assert "not a notebook page" in capsys.readouterr().err
+
+
+def test_version_prints_the_release_and_both_fingerprints(capsys):
+    from thesis_lib.core import runner
+
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0
+    out = capsys.readouterr().out
+    assert runner.library_fingerprint() in out and runner.environment_fingerprint() in out

@@ -102,6 +102,15 @@ def test_a_new_library_version_invalidates_the_cache(tmp_path, monkeypatch):
     monkeypatch.setattr(runner, "library_fingerprint", lambda **kw: "9.9.9+feedface")
     runner.run_jobs(noisy_sum, [(config, 0)], n_jobs=1)
     assert Path(config.log).read_text().count("call") == 2
+    monkeypatch.setattr(runner, "environment_fingerprint", lambda: "another-lock")  # e.g. numpy re-pinned
+    runner.run_jobs(noisy_sum, [(config, 0)], n_jobs=1)
+    assert Path(config.log).read_text().count("call") == 3
+
+
+def test_the_environment_fingerprint_names_the_installed_packages():
+    fingerprint = runner.environment_fingerprint()
+    assert len(fingerprint) == 12 and fingerprint == runner.environment_fingerprint()
+    assert runner.cache_key() == f"{runner.library_fingerprint()}+env.{fingerprint}"
 
 
 def test_warm_cache_computes_each_missing_call_once_in_parallel(tmp_path):

@@ -25,6 +25,7 @@ import sys
 
 from thesis_lib import book
 from thesis_lib.core.profiles import PROFILES
+from thesis_lib.core.runner import environment_fingerprint, library_fingerprint
 
 #: ``navigation evaluate``'s choices (thesis_lib.navigation.agents.AGENTS and env.SUITES; named here so
 #: that the command line imports no Part until a command needs one, which a test checks)
@@ -34,6 +35,13 @@ NAV_SUITES = ("E0", "E1", "E2", "E3", "E4-40", "E4-60")
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m thesis_lib", description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--version",
+        action="version",
+        version=f"thesis_lib {library_fingerprint()} (the release and a hash of the code that computes "
+        f"results; environment {environment_fingerprint()})",
+        help="print the library's version and code fingerprint, and the installed environment's, and exit",
+    )
     commands = parser.add_subparsers(dest="command", required=True)
     commands.add_parser("list", help="list every registered figure id and its notebook")
     reproduce = commands.add_parser("reproduce", help="regenerate one figure as PNG and JSON")

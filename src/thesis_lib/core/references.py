@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from thesis_lib.core import registry, sources
-from thesis_lib.core.runner import is_presentation, library_fingerprint
+from thesis_lib.core.runner import environment_fingerprint, is_presentation, library_fingerprint
 
 
 class StaleReference(ValueError):
@@ -184,6 +184,7 @@ def store(name: str, *, directory: Path | None = None) -> Path:
         "command": f"python -m thesis_lib store {name}",
         "commit": _commit(),
         "library": library_fingerprint(),
+        "environment": environment_fingerprint(),
         "code": stored.code(),
     }
     start = time.perf_counter()
@@ -269,6 +270,8 @@ def revalidate(name: str, *, directory: Path | None = None) -> Path:
         )
     record["provenance"]["revalidated"] = {
         "commit": _commit(),
+        "library": library_fingerprint(),
+        "environment": environment_fingerprint(),
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d"),
         "code": stored.code(),
         "piece": sorted(piece),

@@ -3,10 +3,11 @@
 A sweep is a list of ``(config, seed)`` pairs and a top-level function ``fn(config, seed)`` returning
 plain data (arrays, dataclasses). :func:`run_jobs` runs them with ``joblib.Parallel`` and caches every
 result with ``joblib.Memory`` under the cache directory (``.cache/`` at the project root, or
-``$THESIS_CACHE_DIR``), keyed by the function, its config, its seed and the library version.
-That version is :func:`library_fingerprint`, the release number plus a hash of the library's
-source without its plotting code: an edited algorithm is never served stale results, and a
-re-run after a plotting change is instant.
+``$THESIS_CACHE_DIR``), keyed by the function, its config, its seed and :func:`cache_key`: the
+library's :func:`library_fingerprint`, the release number plus a hash of its source without its
+plotting code, and the installed environment's :func:`environment_fingerprint`. An edited algorithm,
+or another version of a pinned package, is never served stale results, and a re-run after a plotting
+change is instant.
 
 The joblib backend is the caller's choice. To take a sweep to a Dask cluster::
 
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import importlib.metadata
 import os
 from collections.abc import Callable, Sequence
 from functools import cache
@@ -79,13 +81,30 @@ def library_fingerprint(*, results_only: bool = True) -> str:
 
 
 @cache
+def environment_fingerprint() -> str:
+    """A SHA-256 (12 hex digits) of every installed distribution's name and version: the environment
+    that ``environment.lock`` installs. A change of any pinned package gives results a new cache key."""
+    installed = sorted(
+        f"{d.metadata['Name']}=={d.version}".lower()
+        for d in importlib.metadata.distributions()
+        if d.metadata["Name"]
+    )
+    return hashlib.sha256("\n".join(installed).encode()).hexdigest()[:12]
+
+
+def cache_key() -> str:
+    """What a cached result is keyed on besides its function, configuration and seed: the library's
+    code (:func:`library_fingerprint`) and the installed environment (:func:`environment_fingerprint`)."""
+    return f"{library_fingerprint()}+env.{environment_fingerprint()}"
+
+
+@cache
 def _memory(location: str) -> joblib.Memory:
     return joblib.Memory(location, verbose=0)
 
 
 def _call(fn: Callable[[Any, int], R], config: Any, seed: int, library_version: str) -> R:
-    """One job. ``library_version`` is not used here: it is part of the cache key
-    (:func:`library_fingerprint`)."""
+    """One job. ``library_version`` is not used here: it is part of the cache key (:func:`cache_key`)."""
     del library_version
     return fn(config, seed)
 
@@ -148,7 +167,7 @@ def run_jobs(
     if location is not None:
         Path(location).mkdir(parents=True, exist_ok=True)
 
-    version = library_fingerprint()
+    version = cache_key()
     # cached results are read here: starting worker processes only to read them would cost seconds
     in_cache = [
         location is not None and _in_cache(fn, config, seed, location, version) for config, seed in jobs
@@ -189,7 +208,7 @@ def warm_cache(
     """
     location = str(cache_dir())
     Path(location).mkdir(parents=True, exist_ok=True)
-    version = library_fingerprint()
+    version = cache_key()
     todo = [
         (fn, config, seed)
         for fn, config, seed in dict.fromkeys(calls)  # each distinct call once
