@@ -1,4 +1,5 @@
 import json
+from dataclasses import replace
 
 import pytest
 
@@ -111,6 +112,10 @@ def test_checks_of_the_code_and_copies_are_not_counted_among_the_claims():
     rows = summary.count_rows()
     assert rows[-1][1] == "1" and rows[-1][-2] == "1" and rows[-1][-1] == "1 of 1"  # the copy counted once
     assert json.loads(summary.to_json())["checks"]["x"] == {"passed": 1, "total": 1}
+    copied_check = Ledger([replace(check, id="y/C2", copy_of="x/C2")], part="y")
+    assert copied_check.checks() == (1, 1) and copied_check.checks(copies=False) == (0, 0)
+    headline = Summary({"x": ledger}, [("x", check, None)], profile="smoke", built="now")
+    assert "[check passed] x, x/C2" in headline.to_text()
     with pytest.raises(ValueError, match="kind"):
         judge(id="z", statement="s", source="t", measured=0, predicate=bool, tolerance="t", kind="other")
 

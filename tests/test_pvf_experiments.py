@@ -64,8 +64,10 @@ def test_experiment_scaling_and_errors():
         pvf.experiment("nope")
 
 
-def outcome(ratio: float, converged: bool, cycle: int = 0, optimum: float = 0.1) -> pvf.Outcome:
-    n = 4
+def outcome(
+    ratio: float, converged: bool, cycle: int = 0, optimum: float = 0.1, seeds: int = 4
+) -> pvf.Outcome:
+    n = seeds
     return pvf.Outcome(np.full(n, converged), np.full(n, ratio * optimum), np.full(n, cycle), optimum)
 
 
@@ -112,11 +114,11 @@ def test_pvf_predicates_c2_to_c4_and_c22_to_c25_on_both_sides():
     assert ledger.c2_verdict(((0.3, 0.1), (0.1, 0.2, 0.3))) is Verdict.CONFIRMED
     assert ledger.c2_verdict(((0.2, 0.1), (0.1, 0.2, 0.3))) is Verdict.PARTLY  # exactly twice: not more
     assert ledger.c2_verdict(((0.2, 0.1), (0.3, 0.2, 0.3))) is Verdict.REFUTED
-    stuck, converged = outcome(0.4, False), outcome(1.0, True)
+    stuck, converged = outcome(0.4, False, seeds=10), outcome(1.0, True, seeds=10)
     assert ledger.c3_verdict((stuck, 0.49)) is Verdict.CONFIRMED
     assert ledger.c3_verdict((stuck, 0.5)) is Verdict.PARTLY
     assert ledger.c3_verdict((converged, 0.5)) is Verdict.REFUTED
-    assert ledger.c4_verdict(stuck) and not ledger.c4_verdict(converged)
+    assert ledger.c4_verdict(stuck) is Verdict.CONFIRMED and ledger.c4_verdict(converged) is Verdict.REFUTED
     for verdict, tolerance in (
         (ledger.c22_verdict, ledger.C22_TOLERANCE),
         (ledger.c23_verdict, ledger.C23_TOLERANCE),

@@ -198,10 +198,34 @@ def test_parts_claims_on_both_sides_of_each_threshold(cid):
     assert verdict(cid, {**inside, **outside}) is Verdict.REFUTED
 
 
-def test_c3_and_c4_turn_on_the_converged_share():
-    assert ledger.c4_verdict(o(0.4, NO)) and not ledger.c4_verdict(o(0.4, YES))
-    assert ledger.c3_verdict((o(0.4, NO), ledger.C3_FLAT - EPS)) is Verdict.CONFIRMED
-    assert ledger.c3_verdict((o(0.4, YES), ledger.C3_FLAT - EPS)) is Verdict.PARTLY
+def seeds(ratios, converged) -> pvf.Outcome:
+    """An outcome with one final/optimum and one convergence flag per seed (optimum 1)."""
+    n = len(ratios)
+    return pvf.Outcome(np.array(converged, dtype=bool), np.array(ratios, dtype=float), np.zeros(n, int), 1.0)
+
+
+def test_c3_and_c4_turn_on_the_converged_share_by_its_interval_over_seeds():
+    none, all_ = seeds([0.4] * 10, [False] * 10), seeds([0.4] * 10, [True] * 10)
+    half = seeds([0.4] * 10, [True] * 5 + [False] * 5)
+    assert ledger.c4_verdict(none) is Verdict.CONFIRMED and ledger.c4_verdict(all_) is Verdict.REFUTED
+    assert ledger.c4_verdict(half) is Verdict.INCONCLUSIVE  # Wilson over 10 seeds straddles 50%
+    assert ledger.c4_verdict(seeds([0.4] * 4, [False] * 4)) is Verdict.UNDERPOWERED
+    assert ledger.c3_verdict((none, ledger.C3_FLAT - EPS)) is Verdict.CONFIRMED
+    assert ledger.c3_verdict((all_, ledger.C3_FLAT - EPS)) is Verdict.PARTLY
+
+
+def test_the_ledger_judges_each_part_by_its_interval_over_seeds():
+    rng = np.random.default_rng(0)
+    spread = lambda mean: np.clip(mean + rng.normal(0, 0.02, 10), 0, None)  # noqa: E731
+    good = seeds(spread(0.97), [True] * 10)
+    parts = pvf.claim_parts(pvf.IntervalRules)
+    world = {("goal-domain", 0): good}
+    assert ledger.parts_verdict(("", parts["C12"](lambda id, t: world[(id, t)]))) is Verdict.CONFIRMED
+    world = {("goal-domain", 0): seeds(spread(0.9), [True] * 10)}  # straddles "near-optimal"
+    assert ledger.parts_verdict(("", parts["C12"](lambda id, t: world[(id, t)]))) is Verdict.INCONCLUSIVE
+    alike = {("gamma-0.10-directed", 0): seeds(spread(0.8), [True] * 10), ("gamma-0.10", 0): good}
+    assert ledger.parts_verdict(("", parts["C11"](lambda id, t: alike[(id, t)]))) is Verdict.REFUTED
+    assert ledger._parts_text(("x", (Verdict.INCONCLUSIVE, Verdict.CONFIRMED))) == "x (parts ?✓)"
 
 
 def test_c2_turns_on_the_jump_factor_and_the_smoothness_order():
@@ -219,7 +243,11 @@ def test_every_part_i_claim_declares_a_tolerance_with_its_numbers():
     tol = ledger.TOLERANCES
     assert f"±{ledger.C1_TOLERANCE:g}" in tol["C1"] and f"±{ledger.PRINTED_PRECISION:g}" in tol["C1"]
     assert f"{ledger.CONVERGED_SHARE:.0%}" in tol["C4"] and f"{ledger.C3_FLAT:g}" in tol["C3"]
-    assert f"≥ {N:g}" in tol["C12"] and f"< {P:g}" in tol["C20"] and f"±{S:g}" in tol["C11"]
+    assert (
+        f"wholly above {N:g}" in tol["C12"]
+        and f"wholly below {P:g}" in tol["C20"]
+        and f"±{S:g}" in tol["C11"]
+    )
     assert f"at least {ledger.ALMOST_ALL} of the 9" in tol["C16"] and f"< {ledger.C24_SINE:g}" in tol["C24"]
     for cid in ledger.TOLERANCES:
         assert "choice" in tol[cid] or "spec" in tol[cid], cid  # every threshold says where it comes from
@@ -271,3 +299,15 @@ def test_background_ledger_records_carry_their_declared_tolerances():
     records = background.claims("smoke")
     assert [r.id for r in records] == list(background.TOLERANCES)
     assert all(r.tolerance == background.TOLERANCES[r.id] for r in records)
+
+
+def test_readings_set_the_means_verdict_beside_the_intervals_on_the_same_runs(monkeypatch):
+    rng = np.random.default_rng(1)
+    # every experiment converges on 10 seeds, with final/optimum spread around 0.91: by the means
+    # near-optimal, by the interval over seeds undecided
+    world = lambda id, target=0, profile=None: seeds(0.91 + rng.normal(0, 0.05, 10), [True] * 10)  # noqa: E731
+    monkeypatch.setattr(ledger, "outcome", world)
+    readings = ledger.readings("smoke")
+    assert set(readings) == set(pvf.claim_parts())
+    means, intervals = readings["C12"]
+    assert means is Verdict.CONFIRMED and intervals is Verdict.INCONCLUSIVE

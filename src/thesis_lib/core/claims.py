@@ -138,6 +138,30 @@ def interval_verdict(
     return Verdict.REFUTED if high < 0 else Verdict.INCONCLUSIVE
 
 
+def within_verdict(interval: Interval, margin: float, *, min_seeds: int = MIN_SEEDS) -> Verdict:
+    """A claim that two settings are alike (their difference within ``±margin``): *confirmed* when the
+    difference's whole interval lies inside the margin, *refuted* when it lies wholly outside it,
+    else *inconclusive*; *underpowered* as :func:`interval_verdict`."""
+    if interval.n_seeds < min_seeds or not interval.defined:
+        return Verdict.UNDERPOWERED
+    if -margin <= interval.low and interval.high <= margin:
+        return Verdict.CONFIRMED
+    if interval.low > margin or interval.high < -margin:
+        return Verdict.REFUTED
+    return Verdict.INCONCLUSIVE
+
+
+def at_least_verdict(verdicts: Sequence[Verdict], k: int) -> Verdict:
+    """A claim that at least ``k`` of several parts hold: *confirmed* when ``k`` are confirmed,
+    *refuted* when more than ``len - k`` are refuted, else *underpowered* where a part is, else
+    *inconclusive*."""
+    if sum(v is Verdict.CONFIRMED for v in verdicts) >= k:
+        return Verdict.CONFIRMED
+    if sum(v is Verdict.REFUTED for v in verdicts) > len(verdicts) - k:
+        return Verdict.REFUTED
+    return Verdict.UNDERPOWERED if Verdict.UNDERPOWERED in verdicts else Verdict.INCONCLUSIVE
+
+
 def all_of(*verdicts: Verdict) -> Verdict:
     """The verdict of a claim made of parts: *refuted* where one part is and none is confirmed,
     *partly* where some are confirmed and some refuted, else *underpowered* where a part is, else
@@ -238,9 +262,10 @@ class Ledger:
         claims = [r for r in self.records if r.kind == "claim" and (copies or r.copy_of is None)]
         return {v: sum(r.verdict is v for r in claims) for v in Verdict}
 
-    def checks(self) -> tuple[int, int]:
-        """(passed, total) of the ledger's checks of the code."""
-        checks = [r for r in self.records if r.kind == "check"]
+    def checks(self, *, copies: bool = True) -> tuple[int, int]:
+        """(passed, total) of the ledger's checks of the code (without those repeating another Part's
+        where ``copies`` is False)."""
+        checks = [r for r in self.records if r.kind == "check" and (copies or r.copy_of is None)]
         return sum(r.verdict is Verdict.CONFIRMED for r in checks), len(checks)
 
     def __str__(self) -> str:
@@ -286,7 +311,7 @@ class Summary:
         first), their number, and its checks of the code passed of all; then the totals."""
         rows, totals, passed, checks = [], dict.fromkeys(Verdict, 0), 0, 0
         for title, ledger in self.parts.items():
-            counts, (ok, n) = ledger.counts(copies=False), ledger.checks()
+            counts, (ok, n) = ledger.counts(copies=False), ledger.checks(copies=False)
             rows.append([title, *map(str, counts.values()), str(sum(counts.values())), f"{ok} of {n}"])
             totals = {v: totals[v] + counts[v] for v in Verdict}
             passed, checks = passed + ok, checks + n
@@ -304,7 +329,7 @@ class Summary:
         lines += ["", "Headline claims:"]
         for title, record, _ in self.headlines:
             thesis = record.thesis_value if record.thesis_value is not None else "n/a"
-            lines.append(f"- [{record.verdict.value}] {title}, {record.id}: {record.statement}")
+            lines.append(f"- [{verdict_label(record)}] {title}, {record.id}: {record.statement}")
             lines.append(f"    thesis: {thesis}; measured: {record.measured}")
         if self.stored:
             lines += ["", "Read from stored runs, not recomputed by this build:"]
@@ -326,7 +351,8 @@ class Summary:
                     for t, ledger in self.parts.items()
                 },
                 "checks": {
-                    t: dict(zip(("passed", "total"), ledger.checks())) for t, ledger in self.parts.items()
+                    t: dict(zip(("passed", "total"), ledger.checks(copies=False)))
+                    for t, ledger in self.parts.items()
                 },
                 "headlines": [{"part": t, **r.as_dict(), "href": href} for t, r, href in self.headlines],
                 "stored": [asdict(s) for s in self.stored],
@@ -347,7 +373,7 @@ class Summary:
             rows.append(
                 "<tr>"
                 + "".join(f"<td>{c}</td>" for c in cells)
-                + f'<td class="verdict">{esc(r.verdict.value)}</td></tr>'
+                + f'<td class="verdict">{esc(verdict_label(r))}</td></tr>'
             )
         headline_heads = ("part", "claim", "thesis's statement", "thesis's value", "measured", "verdict")
         return (

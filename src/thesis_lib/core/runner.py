@@ -22,6 +22,7 @@ import contextlib
 import hashlib
 import importlib.metadata
 import os
+import warnings
 from collections.abc import Callable, Sequence
 from functools import cache
 from pathlib import Path
@@ -31,6 +32,14 @@ import joblib
 
 from thesis_lib import __version__
 from thesis_lib.core.progress import progress
+
+# loky restarts a worker whose memory grew by more than 300 MB over a task (its guard against leaks;
+# a training run's replay buffer and torch's allocator grow that much) and warns from its management
+# thread when jobs were waiting: they are given to the new worker and their results are unchanged. The
+# warning would print into an executed page's output, so it is silenced, and only it.
+warnings.filterwarnings(
+    "ignore", message="A worker stopped while some jobs were given to the executor", category=UserWarning
+)
 
 R = TypeVar("R")
 Job = tuple[Any, int]

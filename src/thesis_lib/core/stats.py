@@ -123,6 +123,22 @@ def episode_interval(outcomes, *, level: float = LEVEL) -> Interval:
     return Interval(rate, low, high, f"Wilson over {array.size} episodes", 1, array.size, level=level)
 
 
+def share_interval(flags, *, level: float = LEVEL) -> Interval:
+    """The share of training seeds for which ``flags`` (one 0/1 or bool per seed) holds, with Wilson's
+    interval: each seed is one independent trial of the recipe."""
+    one = episode_interval(flags, level=level)
+    return Interval(
+        one.estimate,
+        one.low,
+        one.high,
+        f"Wilson over {one.n_episodes} seeds",
+        int(one.n_episodes),
+        None,
+        tuple(float(f) for f in np.asarray(flags, dtype=float)),
+        level,
+    )
+
+
 def _t_bounds(estimate: float, variance: float, df: float, level: float) -> tuple[float, float]:
     if variance <= 0.0:
         return estimate, estimate

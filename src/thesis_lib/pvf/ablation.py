@@ -345,7 +345,8 @@ def claim_matrix(
 ) -> ClaimMatrix:
     """Every claim of :data:`CLAIMS` under every variant, judged on the ablation seeds.
 
-    ``predicates`` (default :func:`~thesis_lib.pvf.experiments.claim_predicates`, the ledger's) maps a
+    ``predicates`` (default :func:`~thesis_lib.pvf.experiments.claim_predicates`: the ledger's parts
+    read by their means over seeds, :class:`~thesis_lib.pvf.experiments.MeanRules`) maps a
     claim to a function of ``get(experiment, target) -> Outcome``; ``parts`` (default
     :func:`~thesis_lib.pvf.experiments.claim_parts` when it exists) the same to the claim's parts, for
     the "held/parts" count. Claims missing from ``predicates`` are left out.

@@ -25,10 +25,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from thesis_lib.core.claims import Verdict, all_of, at_least_verdict, interval_verdict, within_verdict
 from thesis_lib.core.profiles import budget
 from thesis_lib.core.runner import run_jobs
 from thesis_lib.core.seeding import spawn_seeds
-from thesis_lib.core.stats import mean_ci
+from thesis_lib.core.stats import mean_ci, seed_interval, share_interval, welch_interval
 from thesis_lib.pvf import graphs, laplacians
 from thesis_lib.pvf.basis import PVFConfig, extract_pvfs, smoothest_eigenvectors
 from thesis_lib.pvf.domain import RoomsConfig, chain_adjacency, random_walk, three_rooms
@@ -770,87 +771,193 @@ def outcome(id: str, target: int = 0, profile: str | None = None) -> Outcome:
     )
 
 
-def _near(o: Outcome) -> bool:
-    return bool(o.ratio.mean() >= NEAR_OPTIMAL)
+class MeanRules:
+    """The parts of a claim as truth values from means over seeds, with no margin: the reading the
+    ablation of :mod:`thesis_lib.pvf.ablation` asks of every variant on its few seeds."""
+
+    combine = staticmethod(lambda *parts: all(parts))
+
+    @staticmethod
+    def converges(o: Outcome) -> bool:
+        """At least :data:`CONVERGED_SHARE` of the seeds converged within LSPI's 16 iterations."""
+        return bool(o.converged.mean() >= CONVERGED_SHARE)
+
+    @staticmethod
+    def stuck(o: Outcome) -> bool:
+        return not MeanRules.converges(o)
+
+    @staticmethod
+    def near(o: Outcome) -> bool:
+        return bool(o.ratio.mean() >= NEAR_OPTIMAL)
+
+    @staticmethod
+    def poor(o: Outcome) -> bool:
+        return bool(o.ratio.mean() < POOR)
+
+    @staticmethod
+    def cycles(o: Outcome) -> bool:
+        """At least :data:`CYCLE_SHARE` of the seeds end in a cycle of period two."""
+        return bool((o.cycle == 2).mean() >= CYCLE_SHARE)
+
+    @staticmethod
+    def above(a: np.ndarray, b: np.ndarray) -> bool:
+        return bool(a.mean() > b.mean())
+
+    @staticmethod
+    def below(a: np.ndarray, b: np.ndarray) -> bool:
+        return bool(a.mean() < b.mean())
+
+    @staticmethod
+    def not_above(a: np.ndarray, b: np.ndarray) -> bool:
+        return bool(a.mean() <= b.mean())
+
+    @staticmethod
+    def at_least_as(a: np.ndarray, b: np.ndarray) -> bool:
+        return bool(a.mean() >= b.mean())
+
+    @staticmethod
+    def within(a: np.ndarray, b: np.ndarray, margin: float) -> bool:
+        return bool(abs(a.mean() - b.mean()) <= margin)
+
+    @staticmethod
+    def at_least(parts, k: int) -> bool:
+        return bool(sum(parts) >= k)
 
 
-def _poor(o: Outcome) -> bool:
-    return bool(o.ratio.mean() < POOR)
+class IntervalRules:
+    """The parts of a claim as verdicts with the training seed as the unit (the ledger's reading): a
+    share of seeds by its Wilson interval over seeds, a mean by its t interval, an ordering by the
+    Welch-Hsu interval of the difference (:mod:`thesis_lib.core.claims`' one rule)."""
 
+    combine = staticmethod(all_of)
 
-def _converges(o: Outcome) -> bool:
-    """Most seeds converged within LSPI's 16 iterations."""
-    return bool(o.converged.mean() >= CONVERGED_SHARE)
+    @staticmethod
+    def converges(o: Outcome) -> Verdict:
+        return interval_verdict(share_interval(o.converged), size=CONVERGED_SHARE)
+
+    @staticmethod
+    def stuck(o: Outcome) -> Verdict:
+        return interval_verdict(share_interval(o.converged), size=CONVERGED_SHARE, direction=-1)
+
+    @staticmethod
+    def near(o: Outcome) -> Verdict:
+        return interval_verdict(seed_interval(o.ratio), size=NEAR_OPTIMAL)
+
+    @staticmethod
+    def poor(o: Outcome) -> Verdict:
+        return interval_verdict(seed_interval(o.ratio), size=POOR, direction=-1)
+
+    @staticmethod
+    def cycles(o: Outcome) -> Verdict:
+        return interval_verdict(share_interval(o.cycle == 2), size=CYCLE_SHARE)
+
+    @staticmethod
+    def above(a: np.ndarray, b: np.ndarray) -> Verdict:
+        return interval_verdict(welch_interval(a, b))
+
+    @staticmethod
+    def below(a: np.ndarray, b: np.ndarray) -> Verdict:
+        return interval_verdict(welch_interval(a, b), direction=-1)
+
+    not_above = below  # "at most": only a difference wholly below 0 confirms it
+    at_least_as = above  # "at least": only a difference wholly above 0 confirms it
+
+    @staticmethod
+    def within(a: np.ndarray, b: np.ndarray, margin: float) -> Verdict:
+        return within_verdict(welch_interval(a, b), margin)
+
+    @staticmethod
+    def at_least(parts, k: int) -> Verdict:
+        return at_least_verdict(list(parts), k)
 
 
 Getter = Callable[[str, int], Outcome]
 
 
-def claim_parts() -> dict[str, Callable[[Getter], tuple[bool, ...]]]:
-    """Claims C5-C21 as conjunctions of checks on per-experiment outcomes (means over seeds).
+def claim_parts(rules=MeanRules) -> dict[str, Callable[[Getter], tuple]]:
+    """Claims C5-C21 as conjunctions of checks on per-experiment outcomes (one value per seed).
 
-    Each maps ``get(experiment, target) -> Outcome`` to the truth of the claim's parts; a claim is
-    confirmed when every part holds, refuted when none does, partly otherwise. The same functions
-    judge the headline runs (the ledger) and every variant of the ablation.
+    Each maps ``get(experiment, target) -> Outcome`` to its parts, judged by ``rules``:
+    :class:`MeanRules` (truth values from means over seeds, the ablation's) or :class:`IntervalRules`
+    (verdicts by intervals over seeds, the ledger's). The same functions judge the headline runs and
+    every variant of the ablation.
     """
 
-    def fin(get: Getter, id: str, target: int = 0) -> float:
-        return float(get(id, target).final.mean())
+    def fin(get: Getter, id: str, target: int = 0) -> np.ndarray:
+        return get(id, target).final
 
-    def ratio(get: Getter, id: str, target: int = 0) -> float:
-        return float(get(id, target).ratio.mean())
+    def ratio(get: Getter, id: str, target: int = 0) -> np.ndarray:
+        return get(id, target).ratio
 
-    def block_ratios(get: Getter, id: str) -> np.ndarray:
-        return np.array([ratio(get, id, t) for t in range(len(BLOCK_TARGETS))])
+    def block_ratio(get: Getter, id: str) -> np.ndarray:  # per seed, the mean over the nine targets
+        return np.mean([ratio(get, id, t) for t in range(len(BLOCK_TARGETS))], axis=0)
 
+    r = rules
     return {
         "C5": lambda g: (
-            _converges(g("sa-domain", 0)),
-            _near(g("sa-domain", 0)),
-            fin(g, "sa-domain") > max(fin(g, "distance"), fin(g, "random-walk")),
+            r.converges(g("sa-domain", 0)),
+            r.near(g("sa-domain", 0)),
+            r.combine(
+                r.above(fin(g, "sa-domain"), fin(g, "distance")),
+                r.above(fin(g, "sa-domain"), fin(g, "random-walk")),
+            ),
         ),
-        "C6": lambda g: (_converges(g("sa-0.50", 0)), fin(g, "sa-0.50") <= fin(g, "sa-domain")),
-        "C7": lambda g: (not _converges(g("sa-0.25", 0)), fin(g, "sa-0.25") < fin(g, "sa-0.50")),
-        "C8": lambda g: (not _converges(g("averaged-0.10", 0)), fin(g, "averaged-0.10") > fin(g, "sa-0.25")),
+        "C6": lambda g: (r.converges(g("sa-0.50", 0)), r.not_above(fin(g, "sa-0.50"), fin(g, "sa-domain"))),
+        "C7": lambda g: (r.stuck(g("sa-0.25", 0)), r.below(fin(g, "sa-0.25"), fin(g, "sa-0.50"))),
+        "C8": lambda g: (r.stuck(g("averaged-0.10", 0)), r.above(fin(g, "averaged-0.10"), fin(g, "sa-0.25"))),
         "C9": lambda g: (
-            _converges(g("gamma-0.10", 0)),
-            _near(g("gamma-0.10", 0)),
-            fin(g, "gamma-0.10") >= max(fin(g, i) for i in ("sa-0.50", "sa-0.25", "averaged-0.10")),
+            r.converges(g("gamma-0.10", 0)),
+            r.near(g("gamma-0.10", 0)),
+            r.combine(
+                *(
+                    r.at_least_as(fin(g, "gamma-0.10"), fin(g, i))
+                    for i in ("sa-0.50", "sa-0.25", "averaged-0.10")
+                )
+            ),
         ),
-        "C10": lambda g: (_near(g("gamma-0.10-k3", 0)),),
-        "C11": lambda g: (abs(ratio(g, "gamma-0.10-directed") - ratio(g, "gamma-0.10")) <= SIMILAR_RATIO,),
-        "C12": lambda g: (_converges(g("goal-domain", 0)), _near(g("goal-domain", 0))),
-        "C13": lambda g: (_converges(g("goal-domain", 1)), _near(g("goal-domain", 1))),
+        "C10": lambda g: (r.near(g("gamma-0.10-k3", 0)),),
+        "C11": lambda g: (r.within(ratio(g, "gamma-0.10-directed"), ratio(g, "gamma-0.10"), SIMILAR_RATIO),),
+        "C12": lambda g: (r.converges(g("goal-domain", 0)), r.near(g("goal-domain", 0))),
+        "C13": lambda g: (r.converges(g("goal-domain", 1)), r.near(g("goal-domain", 1))),
         "C14": lambda g: (
-            not _converges(g("goal-domain-wall", 0)),
-            ratio(g, "goal-domain-wall") < min(ratio(g, "goal-domain", 0), ratio(g, "goal-domain", 1)),
+            r.stuck(g("goal-domain-wall", 0)),
+            r.combine(
+                r.below(ratio(g, "goal-domain-wall"), ratio(g, "goal-domain", 0)),
+                r.below(ratio(g, "goal-domain-wall"), ratio(g, "goal-domain", 1)),
+            ),
         ),
         "C15": lambda g: (
-            not _converges(g("goal-domain", 2)),
-            bool((g("goal-domain", 2).cycle == 2).mean() >= CYCLE_SHARE),
-            _poor(g("goal-domain", 2)),
-            ratio(g, "goal-domain", 2) < ratio(g, "goal-domain", 1),
+            r.stuck(g("goal-domain", 2)),
+            r.cycles(g("goal-domain", 2)),
+            r.poor(g("goal-domain", 2)),
+            r.below(ratio(g, "goal-domain", 2), ratio(g, "goal-domain", 1)),
         ),
-        "C16": lambda g: (bool((block_ratios(g, "goal-domain-1n") < POOR).sum() >= ALMOST_ALL),),
+        "C16": lambda g: (
+            r.at_least([r.poor(g("goal-domain-1n", t)) for t in range(len(BLOCK_TARGETS))], ALMOST_ALL),
+        ),
         "C17": lambda g: (
-            abs(ratio(g, "goal-policy-0.50") - ratio(g, "goal-domain", 2)) <= SIMILAR_RATIO,
-            ratio(g, "goal-policy-0.30") > max(ratio(g, "goal-policy-0.50"), ratio(g, "goal-domain", 2)),
-            ratio(g, "goal-policy-0.10") < ratio(g, "goal-policy-0.30"),
+            r.within(ratio(g, "goal-policy-0.50"), ratio(g, "goal-domain", 2), SIMILAR_RATIO),
+            r.combine(
+                r.above(ratio(g, "goal-policy-0.30"), ratio(g, "goal-policy-0.50")),
+                r.above(ratio(g, "goal-policy-0.30"), ratio(g, "goal-domain", 2)),
+            ),
+            r.below(ratio(g, "goal-policy-0.10"), ratio(g, "goal-policy-0.30")),
         ),
-        "C18": lambda g: (
-            block_ratios(g, "goal-policy-1n").mean() > block_ratios(g, "goal-domain-1n").mean(),
-        ),
-        "C19": lambda g: (_converges(g("tilt-towards", 0)), _near(g("tilt-towards", 0))),
-        "C20": lambda g: (_converges(g("tilt-against", 0)), _poor(g("tilt-against", 0))),
+        "C18": lambda g: (r.above(block_ratio(g, "goal-policy-1n"), block_ratio(g, "goal-domain-1n")),),
+        "C19": lambda g: (r.converges(g("tilt-towards", 0)), r.near(g("tilt-towards", 0))),
+        "C20": lambda g: (r.converges(g("tilt-against", 0)), r.poor(g("tilt-against", 0))),
         "C21": lambda g: (
-            ratio(g, "tilt-against-0.75") < ratio(g, "tilt-against-0.50") < ratio(g, "tilt-against-0.10"),
-            _near(g("tilt-against-0.10", 0)),
+            r.combine(
+                r.above(ratio(g, "tilt-against-0.50"), ratio(g, "tilt-against-0.75")),
+                r.above(ratio(g, "tilt-against-0.10"), ratio(g, "tilt-against-0.50")),
+            ),
+            r.near(g("tilt-against-0.10", 0)),
         ),
     }
 
 
 def claim_predicates() -> dict[str, Callable[[Getter], bool]]:
-    """Each claim of :func:`claim_parts` as one truth value (every part holds)."""
+    """Each claim of :func:`claim_parts` as one truth value under :class:`MeanRules` (every part holds)."""
     return {cid: (lambda get, parts=parts: all(parts(get))) for cid, parts in claim_parts().items()}
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from thesis_lib.core.claims import ClaimRecord, Verdict, judge
+from thesis_lib.core.claims import ClaimRecord, Verdict, all_of, judge
 from thesis_lib.core.profiles import current_profile
 from thesis_lib.core.runner import warm_cache
 from thesis_lib.pvf.domain import three_rooms
@@ -26,7 +26,7 @@ from thesis_lib.pvf.experiments import (
     POOR,
     SIMILAR_RATIO,
     THESIS_BLOCK_RANGE,
-    _converges,
+    IntervalRules,
     _rooms,
     _wall_jumps,
     claim_parts,
@@ -75,15 +75,22 @@ def _sci(x: float) -> str:
 _MAX_ITER = max(e.lspi.max_iter for e in EXPERIMENTS.values())
 
 _SHARE = (
-    f"{CONVERGED_SHARE:.0%} of seeds converging within {_MAX_ITER} LSPI iterations (a choice; the thesis's "
-    "iteration counts are not compared, spec sec. 7 note)"
+    f"{CONVERGED_SHARE:.0%} (the share of seeds converging within {_MAX_ITER} LSPI iterations, by its 95% "
+    "Wilson interval over seeds; a choice; the thesis's iteration counts are not compared, spec sec. 7 note)"
 )
-_CONVERGES = f"'converges' = at least {_SHARE}"
-_STUCK = f"'no convergence' = fewer than {_SHARE}"
-_NEAR = f"'near-optimal' = mean final/optimum ≥ {NEAR_OPTIMAL:g} (a choice)"
-_POOR_RULE = f"mean final/optimum < {POOR:g} (a choice)"
+_CONVERGES = f"'converges' = wholly above {_SHARE}"
+_STUCK = f"'no convergence' = wholly below {_SHARE}"
+_NEAR = (
+    "'near-optimal' = the 95% t interval over seeds of final/optimum wholly above "
+    f"{NEAR_OPTIMAL:g} (a choice)"
+)
+_POOR_RULE = f"the 95% t interval over seeds of final/optimum wholly below {POOR:g} (a choice)"
 _POOR = f"'poor' = {_POOR_RULE}"
-_ORDER = "orderings compare means over seeds with no margin (spec sec. 7: check the ordering)"
+_ORDER = (
+    "orderings by the 95% Welch-Hsu interval over seeds of the difference of means: wholly on the claimed "
+    "side of 0 holds, wholly on the other fails, else inconclusive (spec sec. 7: check the ordering); every "
+    "part underpowered on fewer than 5 seeds"
+)
 
 
 _LINEAR = "a choice for an identity of linear algebra, orders of magnitude above float64 round-off"
@@ -114,7 +121,8 @@ TOLERANCES: dict[str, str] = {
     "C8": f"{_STUCK}; 'much better' = mean final above ε = 0.25's ('much' is not tested); {_ORDER}",
     "C9": f"{_CONVERGES}; {_NEAR}; 'best' = mean final ≥ each other policy graph's; {_ORDER}",
     "C10": _NEAR,
-    "C11": f"'very similar' = mean final/optimum within ±{SIMILAR_RATIO:g} of each other (a choice)",
+    "C11": f"'very similar' = the 95% interval of the difference of mean final/optimum wholly within "
+    f"±{SIMILAR_RATIO:g} (a choice)",
     "C12": f"{_CONVERGES}; {_NEAR}",
     "C13": f"{_CONVERGES}; {_NEAR}",
     "C14": f"{_STUCK}; 'worse' = mean final/optimum below both settings 1 and 2; {_ORDER}",
@@ -127,8 +135,8 @@ TOLERANCES: dict[str, str] = {
         f"{_POOR}"
     ),
     "C17": (
-        f"'as poor as' = final/optimum within ±{SIMILAR_RATIO:g} (a choice); 'beats' and 'worse' in "
-        f"final/optimum; {_ORDER}"
+        f"'as poor as' = the interval of the difference of final/optimum wholly within ±{SIMILAR_RATIO:g} (a "
+        f"choice); 'beats' and 'worse' in final/optimum; {_ORDER}"
     ),
     "C18": f"mean final/optimum over the {len(BLOCK_TARGETS)} targets above the domain PVFs'; {_ORDER}",
     "C19": f"{_CONVERGES}; {_NEAR}",
@@ -162,21 +170,28 @@ def c2_verdict(m) -> Verdict:
 
 def c3_verdict(m) -> Verdict:
     """(outcome of LSPI on the Euclidean graph, spread of V-hat over spread of V*): no convergence to
-    the optimum and a flat value function; partly with one of the two."""
-    fails, flat = not _converges(m[0]), m[1] < C3_FLAT
-    return Verdict.CONFIRMED if fails and flat else Verdict.PARTLY if fails or flat else Verdict.REFUTED
+    the optimum (by the interval over seeds) and a flat value function; partly with one of the two."""
+    return all_of(IntervalRules.stuck(m[0]), Verdict.CONFIRMED if m[1] < C3_FLAT else Verdict.REFUTED)
 
 
-def c4_verdict(o) -> bool:
-    """The random-walk graph's LSPI outcome: it does not converge to the optimum."""
-    return not _converges(o)
+def c4_verdict(o) -> Verdict:
+    """The random-walk graph's LSPI outcome: it does not converge to the optimum (by the interval over
+    seeds)."""
+    return IntervalRules.stuck(o)
 
 
-def parts_verdict(m: tuple[str, tuple[bool, ...]]) -> Verdict:
-    """C5-C21 from (description, truth of each part of the claim, by
-    :func:`~thesis_lib.pvf.experiments.claim_parts`): confirmed when every part holds, refuted when
-    none does, partly otherwise."""
-    return _verdict(m[1])
+def _as_verdict(part: bool | Verdict) -> Verdict:
+    if isinstance(part, Verdict):
+        return part
+    return Verdict.CONFIRMED if part else Verdict.REFUTED
+
+
+def parts_verdict(m: tuple[str, tuple]) -> Verdict:
+    """C5-C21 from (description, each part of the claim, by
+    :func:`~thesis_lib.pvf.experiments.claim_parts`: a verdict under the ledger's
+    :class:`~thesis_lib.pvf.experiments.IntervalRules`, a truth value under the ablation's means):
+    :func:`~thesis_lib.core.claims.all_of` the parts."""
+    return all_of(*map(_as_verdict, m[1]))
 
 
 def c22_verdict(x: float) -> bool:
@@ -207,8 +222,28 @@ def _verdict(parts: tuple[bool, ...]):
 # --- the ledger -----------------------------------------------------------------------------------------
 
 
-def _parts_text(m: tuple[str, tuple[bool, ...]]) -> str:
-    return m[0] + " (parts " + "".join("✓" if c else "✗" for c in m[1]) + ")"
+#: how a part shows in the measured text: holds, fails, cannot decide, too few seeds
+_MARKS = {Verdict.CONFIRMED: "✓", Verdict.REFUTED: "✗", Verdict.INCONCLUSIVE: "?", Verdict.UNDERPOWERED: "·"}
+
+
+def _parts_text(m: tuple[str, tuple]) -> str:
+    return f"{m[0]} (parts {''.join(_MARKS[_as_verdict(c)] for c in m[1])})"
+
+
+def readings(profile: str | None = None) -> dict[str, tuple[Verdict, Verdict]]:
+    """For C5-C21, the verdict by means over seeds with no margin
+    (:class:`~thesis_lib.pvf.experiments.MeanRules`: the ledger's rule before it judged by intervals, and
+    the ablation's) and the ledger's by intervals over seeds
+    (:class:`~thesis_lib.pvf.experiments.IntervalRules`), on the same runs."""
+    profile = current_profile(profile)
+
+    def get(id: str, target: int = 0):
+        return outcome(id, target, profile)
+
+    means, intervals = claim_parts(), claim_parts(IntervalRules)
+    return {
+        cid: (parts_verdict(("", means[cid](get))), parts_verdict(("", intervals[cid](get)))) for cid in means
+    }
 
 
 def claims(profile: str | None = None) -> list:
@@ -294,7 +329,7 @@ def claims(profile: str | None = None) -> list:
         "C19": ("tilt-towards", 0),
         "C20": ("tilt-against", 0),
     }
-    for cid, parts in claim_parts().items():
+    for cid, parts in claim_parts(IntervalRules).items():
         checks = parts(get)
         if cid in main:
             text = get(*main[cid]).describe()
