@@ -176,13 +176,13 @@ def test_highway_predicates_on_both_sides_of_their_thresholds():
     from thesis_lib.highway import ledger as hl
 
     five = np.array([0.0, 0.5, -0.5, 0.2, -0.2])  # seed-to-seed spread around a mean
-    gap = lambda mean, seeds=5: hl.SeedGap.of(mean + five[:seeds], 0.0)  # noqa: E731
+    gap = lambda mean, seeds=5: hl.seed_gap(mean + five[:seeds], 0.0)  # noqa: E731
     assert hl.c1_verdict((gap(8.0), gap(3.0))) is Verdict.CONFIRMED
     assert hl.c1_verdict((gap(5.1), gap(3.0))) is Verdict.INCONCLUSIVE  # the interval straddles 5 mph
     assert hl.c1_verdict((gap(8.0), gap(-3.0))) is Verdict.PARTLY  # must beat random too
     assert hl.c1_verdict((gap(8.0, seeds=3), gap(3.0, seeds=3))) is Verdict.UNDERPOWERED
     assert hl.c1_verdict((gap(8.0, seeds=1), gap(3.0, seeds=1))) is Verdict.UNDERPOWERED
-    diff = lambda mean: (100, 100, gap(mean).interval)  # noqa: E731
+    diff = lambda mean: (100, 100, gap(mean))  # noqa: E731
     assert hl.c2_verdict([diff(1.0), diff(2.0)]) is Verdict.CONFIRMED
     assert hl.c2_verdict([diff(-1.0), diff(-2.0)]) is Verdict.REFUTED
     assert hl.c2_verdict([diff(1.0), diff(0.1)]) is Verdict.INCONCLUSIVE
@@ -195,10 +195,10 @@ def test_highway_predicates_on_both_sides_of_their_thresholds():
     assert hl.c6_verdict((True, 9.0, 10.0, True)) and not hl.c6_verdict((True, 9.0, 10.0, False))
     fixed = next(f for f, ok in hl.CONVERGENT.items() if ok)
     free = next(f for f, ok in hl.CONVERGENT.items() if not ok)
-    assert hl.c7_verdict(({fixed: True, free: False}, gap(1.0).interval)) is Verdict.CONFIRMED
-    assert hl.c7_verdict(({fixed: True, free: False}, gap(-1.0).interval)) is Verdict.PARTLY
-    assert hl.c7_verdict(({fixed: True, free: False}, gap(1.0, seeds=1).interval)) is Verdict.UNDERPOWERED
-    assert hl.c7_verdict(({fixed: False, free: True}, gap(1.0).interval)) is Verdict.REFUTED
+    assert hl.c7_verdict(({fixed: True, free: False}, gap(1.0))) is Verdict.CONFIRMED
+    assert hl.c7_verdict(({fixed: True, free: False}, gap(-1.0))) is Verdict.PARTLY
+    assert hl.c7_verdict(({fixed: True, free: False}, gap(1.0, seeds=1))) is Verdict.UNDERPOWERED
+    assert hl.c7_verdict(({fixed: False, free: True}, gap(1.0))) is Verdict.REFUTED
     assert hl.c8_verdict((0.95, 1e3, 1e-4, 0.95)) and not hl.c8_verdict((0.951, 1e3, 1e-4, 0.95))
     assert not hl.c8_verdict((0.9, 99.0, 1e-4, 0.95)) and not hl.c8_verdict((0.9, 1e3, 2e-3, 0.95))
     assert hl.c12_verdict((1e-10, 1e-7)) and not hl.c12_verdict((2e-9, 1e-7))

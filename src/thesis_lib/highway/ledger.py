@@ -4,7 +4,7 @@ of the Part, and :func:`precompute`, which starts every experiment of the Part, 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 from scipy import stats as scipy_stats
@@ -100,23 +100,16 @@ C15_BAND, C15_CEILING = (63.0, 70.0), 76.5
 C16_GAP = 1e-9
 
 
-@dataclass(frozen=True)
-class SeedGap:
-    """A learned policy's score minus a reference's, one value per training seed (``per_seed``), and
-    the t interval of their mean."""
-
-    interval: Interval
-
-    @classmethod
-    def of(cls, learned, reference) -> SeedGap:
-        """``learned`` (one value per seed) minus ``reference`` (one value, or one per seed: paired)."""
-        return cls(seed_interval(np.asarray(learned, dtype=float) - np.asarray(reference, dtype=float)))
+def seed_gap(learned, reference) -> Interval:
+    """``learned`` (one value per training seed) minus ``reference`` (one value, or one per seed: paired),
+    with the t interval over seeds of the mean gap."""
+    return seed_interval(np.asarray(learned, dtype=float) - np.asarray(reference, dtype=float))
 
 
-def c1_verdict(m: tuple[SeedGap, SeedGap]) -> Verdict:
+def c1_verdict(m: tuple[Interval, Interval]) -> Verdict:
     """(FQI minus do-nothing, FQI minus random), per seed: above do-nothing by ``C1_MARGIN_MPH`` and above
     random, each by the interval over seeds."""
-    return all_of(interval_verdict(m[0].interval, size=C1_MARGIN_MPH), interval_verdict(m[1].interval))
+    return all_of(interval_verdict(m[0], size=C1_MARGIN_MPH), interval_verdict(m[1]))
 
 
 def c2_verdict(m: list[tuple[int, int, Interval]]) -> Verdict:
@@ -132,10 +125,10 @@ def c3_verdict(m: tuple[float, float, float]) -> bool | Verdict:
     return abs(m[0] - m[1]) <= C3_WITHIN_MPH
 
 
-def c4_verdict(m: tuple[SeedGap, SeedGap]) -> Verdict:
+def c4_verdict(m: tuple[Interval, Interval]) -> Verdict:
     """(E minus R at the best iterate, at the last), paired by seed: E above R at both by the interval
     over seeds; partly at one."""
-    return all_of(interval_verdict(m[0].interval), interval_verdict(m[1].interval))
+    return all_of(interval_verdict(m[0]), interval_verdict(m[1]))
 
 
 def c5_verdict(m: tuple[float, float, float]) -> bool:
@@ -273,10 +266,10 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         paired.append((int(n), steps, welch_interval(f, dqn_seeds)))
     spread = highway_scale.seed_spread(profile)
     r_seeds = np.array([c.heldout_mean for c in spread.batch_r])
-    c1_gaps = (SeedGap.of(r_seeds, noop.mean()), SeedGap.of(r_seeds, random_.mean()))
+    c1_gaps = (seed_gap(r_seeds, noop.mean()), seed_gap(r_seeds, random_.mean()))
     c4_gaps = (
-        SeedGap.of([c.heldout_mean for c in spread.batch_e], r_seeds),
-        SeedGap.of([c.mean[-1] for c in spread.batch_e], [c.mean[-1] for c in spread.batch_r]),
+        seed_gap([c.heldout_mean for c in spread.batch_e], r_seeds),
+        seed_gap([c.mean[-1] for c in spread.batch_e], [c.mean[-1] for c in spread.batch_r]),
     )
     above = sum(e.heldout_mean > r.heldout_mean for e, r in zip(spread.batch_e, spread.batch_r))
     c4_seeds = (
@@ -306,12 +299,12 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 f"FQI (batch R, best iterate, held-out runs) {r_seeds.mean():.1f} mph over {r_seeds.size} "
                 f"seed(s); do-nothing {noop.mean():.1f}, random (the behaviour policy) "
                 f"{random_.mean():.1f}; gap "
-                f"to do-nothing {m[0].interval.text('.1f')}, to random {m[1].interval.text('.1f')}"
-                + underpowered(m[0].interval, C1_MARGIN_MPH)
+                f"to do-nothing {m[0].text('.1f')}, to random {m[1].text('.1f')}"
+                + underpowered(m[0], C1_MARGIN_MPH)
             ),
             intervals=lambda m: {
-                "FQI - do-nothing (mph)": m[0].interval,
-                "FQI - random (mph)": m[1].interval,
+                "FQI - do-nothing (mph)": m[0],
+                "FQI - random (mph)": m[1],
             },
         ),
         judge(
@@ -360,13 +353,11 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
                 f"this build's seed, best iterate (held-out runs): E {e_best.mean():.1f} vs R "
                 f"{r_best.mean():.1f} mph, last: E {e_final.mean():.1f} vs R {r_final.mean():.1f}; E minus R "
                 "over the seeds, best "
-                f"{m[0].interval.text('+.1f')}, last {m[1].interval.text('+.1f')}"
-                + c4_seeds
-                + underpowered(m[0].interval, 0.0)
+                f"{m[0].text('+.1f')}, last {m[1].text('+.1f')}" + c4_seeds + underpowered(m[0], 0.0)
             ),
             intervals=lambda m: {
-                "E - R, best iterate (mph)": m[0].interval,
-                "E - R, last iterate (mph)": m[1].interval,
+                "E - R, best iterate (mph)": m[0],
+                "E - R, last iterate (mph)": m[1],
             },
         ),
         judge(
