@@ -113,6 +113,36 @@ def test_the_environment_fingerprint_names_the_installed_packages():
     assert runner.cache_key() == f"{runner.library_fingerprint()}+env.{fingerprint}"
 
 
+def test_a_result_is_keyed_on_the_code_its_function_can_run(monkeypatch, tmp_path, request):
+    # a copy of the package, so that modules can really be edited
+    import shutil
+
+    from thesis_lib.core import sources
+
+    copy = tmp_path / "thesis_lib"
+    shutil.copytree(sources.PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__", "stored"))
+    monkeypatch.setattr(sources, "PACKAGE", copy)
+
+    def fresh() -> str:
+        sources.modules.cache_clear()
+        runner.code_fingerprint.cache_clear()
+        return runner.code_fingerprint(("thesis_lib.highway.fqi",))
+
+    request.addfinalizer(lambda: (sources.modules.cache_clear(), runner.code_fingerprint.cache_clear()))
+    before = fresh()
+    assert before.startswith(runner.__version__ + "+")
+    for unrelated in ("highway/ledger.py", "navigation/ddpg.py", "highway/plots.py"):  # not run by FQI
+        (copy / unrelated).write_text((copy / unrelated).read_text() + "\n# an edit\n")
+        assert fresh() == before, unrelated
+    for used in ("highway/trees.py", "rl/tabular.py", "highway/__init__.py"):  # imported, or run on import
+        (copy / used).write_text((copy / used).read_text() + "\n# an edit\n")
+        after = fresh()
+        assert after != before, used
+        before = after
+    # a function outside the package (this test's) is keyed on the whole library
+    assert runner.cache_key(noisy_sum, Config(1, "x")).startswith(runner.library_fingerprint())
+
+
 def test_warm_cache_computes_each_missing_call_once_in_parallel(tmp_path):
     log = str(tmp_path / "log")
     calls = [(noisy_sum, Config(7, log), seed) for seed in range(3)]

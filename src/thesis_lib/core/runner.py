@@ -4,10 +4,11 @@ A sweep is a list of ``(config, seed)`` pairs and a top-level function ``fn(conf
 plain data (arrays, dataclasses). :func:`run_jobs` runs them with ``joblib.Parallel`` and caches every
 result with ``joblib.Memory`` under the cache directory (``.cache/`` at the project root, or
 ``$THESIS_CACHE_DIR``), keyed by the function, its config, its seed and :func:`cache_key`: the
-library's :func:`library_fingerprint`, the release number plus a hash of its source without its
-plotting code, and the installed environment's :func:`environment_fingerprint`. An edited algorithm,
-or another version of a pinned package, is never served stale results, and a re-run after a plotting
-change is instant.
+release number, a hash of the code the function can run (:func:`code_fingerprint`: its module and
+every ``thesis_lib`` module that module imports, directly or not, plotting code left out) and the
+installed environment's :func:`environment_fingerprint`. An edited algorithm, or another version of a
+pinned package, is never served stale results, while an edit of code the function never runs (a
+ledger, a plot, another Part) keeps its results: a re-run after it is instant.
 
 The joblib backend is the caller's choice. To take a sweep to a Dask cluster::
 
@@ -31,6 +32,7 @@ from typing import Any, TypeVar
 import joblib
 
 from thesis_lib import __version__
+from thesis_lib.core import sources
 from thesis_lib.core.progress import progress
 
 # loky restarts a worker whose memory grew by more than 300 MB over a task (its guard against leaks;
@@ -101,10 +103,59 @@ def environment_fingerprint() -> str:
     return hashlib.sha256("\n".join(installed).encode()).hexdigest()[:12]
 
 
-def cache_key() -> str:
-    """What a cached result is keyed on besides its function, configuration and seed: the library's
-    code (:func:`library_fingerprint`) and the installed environment (:func:`environment_fingerprint`)."""
-    return f"{library_fingerprint()}+env.{environment_fingerprint()}"
+def _with_packages(names: set[str]) -> set[str]:
+    """``names``, the packages above them (whose ``__init__`` runs on import) and what those import."""
+    known = sources.modules()
+    done: set[str] = set()
+    todo = set(names)
+    while todo:
+        module = todo.pop()
+        if module in done:
+            continue
+        done.add(module)
+        parts = module.split(".")
+        todo.update(p for p in (".".join(parts[:i]) for i in range(1, len(parts))) if p in known)
+        todo.update(sources.closure(module))
+    return done
+
+
+@cache
+def code_fingerprint(modules: tuple[str, ...]) -> str:
+    """``<version>+<hash>``: the release and a SHA-256 of the code that functions of ``modules`` can run.
+
+    That code is each module, every ``thesis_lib`` module it imports, directly or not (read from the
+    sources by :func:`thesis_lib.core.sources.closure`, as for stored runs), and the packages above them,
+    presentation modules left out.
+    """
+    known = sources.modules()
+    unknown = [m for m in modules if m not in known]
+    if unknown or not modules:
+        raise ValueError(f"not modules of thesis_lib: {unknown or modules!r}")
+    used = [
+        m
+        for m in sorted(_with_packages(set(modules)))
+        if not is_presentation(known[m].relative_to(sources.PACKAGE).as_posix())
+    ]
+    digest = hashlib.sha256()
+    for path, fingerprint in sources.fingerprints(used).items():
+        digest.update(f"{path}:{fingerprint}\n".encode())
+    return f"{__version__}+{digest.hexdigest()[:12]}"
+
+
+def cache_key(fn: Callable[..., Any] | None = None, config: Any = None) -> str:
+    """What a cached result of ``fn(config, seed)`` is keyed on besides the function, configuration and
+    seed: the code they can run (:func:`code_fingerprint` of the function's module and of the
+    configuration's class) and the installed environment (:func:`environment_fingerprint`). Without a
+    function, or for a function outside the package (a test's), the whole library's
+    :func:`library_fingerprint`."""
+    known = sources.modules()
+    owners = {getattr(fn, "__module__", None), type(config).__module__} if fn is not None else set()
+    owners = {m for m in owners if m in known}
+    if fn is None or getattr(fn, "__module__", None) not in known:
+        code = library_fingerprint()
+    else:
+        code = code_fingerprint(tuple(sorted(owners)))
+    return f"{code}+env.{environment_fingerprint()}"
 
 
 @cache
@@ -112,28 +163,24 @@ def _memory(location: str) -> joblib.Memory:
     return joblib.Memory(location, verbose=0)
 
 
-def _call(fn: Callable[[Any, int], R], config: Any, seed: int, library_version: str) -> R:
-    """One job. ``library_version`` is not used here: it is part of the cache key (:func:`cache_key`)."""
-    del library_version
+def _call(fn: Callable[[Any, int], R], config: Any, seed: int, key: str) -> R:
+    """One job. ``key`` is not used here: it is part of the cache key (:func:`cache_key`)."""
+    del key
     return fn(config, seed)
 
 
-def _in_cache(
-    fn: Callable[[Any, int], Any], config: Any, seed: int, location: str, library_version: str
-) -> bool:
-    """Whether ``fn(config, seed)`` of this library version is cached under ``location``."""
-    return _memory(location).cache(_call).check_call_in_cache(fn, config, seed, library_version)
+def _in_cache(fn: Callable[[Any, int], Any], config: Any, seed: int, location: str, key: str) -> bool:
+    """Whether ``fn(config, seed)`` under cache key ``key`` is cached under ``location``."""
+    return _memory(location).cache(_call).check_call_in_cache(fn, config, seed, key)
 
 
-def _cached_call(
-    fn: Callable[[Any, int], R], config: Any, seed: int, location: str | None, library_version: str
-) -> R:
-    """``fn(config, seed)`` through the cache. ``library_version`` is the caller's fingerprint, passed
+def _cached_call(fn: Callable[[Any, int], R], config: Any, seed: int, location: str | None, key: str) -> R:
+    """``fn(config, seed)`` through the cache. ``key`` is the caller's :func:`cache_key`, passed
     on so that a worker files its result under the key the caller will look for, even if the sources
     changed on disk in between."""
     if location is None:
         return fn(config, seed)
-    return _memory(location).cache(_call)(fn, config, seed, library_version)
+    return _memory(location).cache(_call)(fn, config, seed, key)
 
 
 def run_jobs(
@@ -176,13 +223,14 @@ def run_jobs(
     if location is not None:
         Path(location).mkdir(parents=True, exist_ok=True)
 
-    version = cache_key()
+    keys = [cache_key(fn, config) for config, _ in jobs]
     # cached results are read here: starting worker processes only to read them would cost seconds
     in_cache = [
-        location is not None and _in_cache(fn, config, seed, location, version) for config, seed in jobs
+        location is not None and _in_cache(fn, config, seed, location, key)
+        for (config, seed), key in zip(jobs, keys)
     ]
-    todo = [job for job, hit in zip(jobs, in_cache) if not hit]
-    tasks = (joblib.delayed(_cached_call)(fn, config, seed, location, version) for config, seed in todo)
+    todo = [(job, key) for job, key, hit in zip(jobs, keys, in_cache) if not hit]
+    tasks = (joblib.delayed(_cached_call)(fn, config, seed, location, key) for (config, seed), key in todo)
     # parallel_config, unlike Parallel(backend=...), also knows the external backends ("dask")
     backend_context = joblib.parallel_config(backend=backend) if backend else contextlib.nullcontext()
     with backend_context:
@@ -192,14 +240,14 @@ def run_jobs(
             else ()
         )
         results = (
-            _cached_call(fn, config, seed, location, version) if hit else next(computed)
-            for (config, seed), hit in zip(jobs, in_cache)
+            _cached_call(fn, config, seed, location, key) if hit else next(computed)
+            for (config, seed), key, hit in zip(jobs, keys, in_cache)
         )
         return list(progress(results, desc=desc or getattr(fn, "__name__", "jobs"), total=len(jobs)))
 
 
-def _warm(fn: Callable[[Any, int], Any], config: Any, seed: int, location: str, library_version: str) -> None:
-    _cached_call(fn, config, seed, location, library_version)
+def _warm(fn: Callable[[Any, int], Any], config: Any, seed: int, location: str, key: str) -> None:
+    _cached_call(fn, config, seed, location, key)
 
 
 def warm_cache(
@@ -217,17 +265,16 @@ def warm_cache(
     """
     location = str(cache_dir())
     Path(location).mkdir(parents=True, exist_ok=True)
-    version = cache_key()
     todo = [
-        (fn, config, seed)
+        (fn, config, seed, cache_key(fn, config))
         for fn, config, seed in dict.fromkeys(calls)  # each distinct call once
-        if not _in_cache(fn, config, seed, location, version)
     ]
+    todo = [call for call in todo if not _in_cache(*call[:3], location, call[3])]
     if not todo:
         return 0
     if n_jobs is None:
         n_jobs = int(os.environ.get("THESIS_N_JOBS", "0")) or (os.cpu_count() or 1)
-    tasks = (joblib.delayed(_warm)(fn, config, seed, location, version) for fn, config, seed in todo)
+    tasks = (joblib.delayed(_warm)(fn, config, seed, location, key) for fn, config, seed, key in todo)
     runner = joblib.Parallel(
         n_jobs=max(1, min(n_jobs, len(todo))), batch_size=1, return_as="generator_unordered"
     )
