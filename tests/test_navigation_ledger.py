@@ -116,52 +116,70 @@ def test_c6_reciprocal_distance_in_bigger_worlds(e4, keep, expected):
 
 
 @pytest.mark.parametrize(
-    "m, expected",
+    "path, clearance, expected",
     [
-        ((np.nan, 0.5, 1.2, 0.4), N),
-        ((1.2, 0.5, np.nan, 0.4), N),
-        ((1.2, 0.5, 1.2, 0.5), C),  # ties count for eq. 5.3
-        ((1.2, 0.4, 1.3, 0.5), P),
-        ((1.4, 0.6, 1.3, 0.5), P),
-        ((1.4, 0.4, 1.3, 0.5), R),
+        (None, (0.1, 0.2), N),  # a seed reached no goal: no path ratio
+        ((-0.3, -0.1), (0.1, 0.2), C),  # shorter paths and more clearance under eq. 5.3
+        ((-0.3, 0.1), (0.1, 0.2), I),  # the path ratios cannot be told apart
+        ((0.1, 0.3), (0.1, 0.2), P),
+        ((0.1, 0.3), (-0.2, -0.1), R),
     ],
 )
-def test_c7_shaping_paths_and_clearance(m, expected):
+def test_c7_shaping_paths_and_clearance(path, clearance, expected):
+    m = ledger.C7Measure(None if path is None else comparison(*path), comparison(*clearance))
     assert ledger.c7_verdict(m) is expected
+    if path is not None:
+        few = ledger.C7Measure(comparison(*path, seeds=3), comparison(*clearance, seeds=3))
+        assert ledger.c7_verdict(few) is U
 
 
 @pytest.mark.parametrize(
-    "verdict, m, expected",
+    "clearance, contact, expected",
     [
-        # C8: (clearance product, ratio, collisions product, ratio); ties count against the claim
-        # C9: (min clearance sensor rule, contact rule, E1 contacts sensor rule, contact rule)
-        (ledger.c9_verdict, (0.9, 0.4, 0.1, 0.3), C),
-        (ledger.c9_verdict, (0.4, 0.4, 0.1, 0.3), P),
-        (ledger.c9_verdict, (0.9, 0.4, 0.3, 0.3), P),
-        (ledger.c9_verdict, (0.3, 0.4, 0.4, 0.3), R),
-        # C10: (laser, depth) unsensed-contact shares
-        (ledger.c10_verdict, (0.0, 0.02), C),
-        (ledger.c10_verdict, (0.02, 0.02), P),
-        (ledger.c10_verdict, (0.03, 0.01), P),
-        (ledger.c10_verdict, (0.0, 0.0), R),
+        ((0.1, 0.5), (-0.2, -0.1), C),  # more clearance, fewer E1 contacts under the sensor rule
+        ((-0.1, 0.5), (-0.2, -0.1), I),
+        ((0.1, 0.5), (0.1, 0.2), P),
+        ((-0.5, -0.1), (0.1, 0.2), R),
     ],
 )
-def test_c9_c10_compare_without_a_margin(verdict, m, expected):
-    assert verdict(m) is expected
+def test_c9_sensor_rule_is_safer_by_its_intervals(clearance, contact, expected):
+    assert ledger.c9_verdict(ledger.C9Measure(comparison(*clearance), comparison(*contact))) is expected
 
 
-@pytest.mark.parametrize(
-    "m, expected",
-    [
-        ((0.0, 0.5, 0.5, 0.5), N),
-        ((0.3, 0.0, 0.0, ledger.C11_KEEP * 0.3), C),  # 0.24: at the threshold
-        ((0.3, 0.0, 0.0, 0.239), P),
-        ((0.3, 0.0, 0.0, ledger.C11_PARTLY * 0.3), P),
-        ((0.3, 0.0, 0.0, 0.149), R),
-    ],
-)
-def test_c11_transfer_keeps_a_share_of_e0(m, expected):
-    assert ledger.c11_verdict(m) is expected
+def test_c10_counts_the_missed_contacts_and_compares_the_sensors_by_interval():
+    rng = np.random.default_rng(0)
+    laser = [rng.random(400) < 0.01 for _ in range(5)]
+    depth = [rng.random(400) < 0.2 for _ in range(5)]
+    m = ledger.c10_measure(laser, depth)
+    assert m.seen == {"laser": int(np.sum(laser)), "depth": int(np.sum(depth))}
+    assert m.share.difference.low > 0 and ledger.c10_verdict(m) is C
+    assert (
+        ledger.c10_verdict(ledger.c10_measure(depth, laser)) is P
+    )  # seen, but the depth camera misses fewer
+    none = [np.zeros(400, bool)] * 5
+    assert ledger.c10_verdict(ledger.c10_measure(none, none)) is R
+    assert ledger.c10_verdict(ledger.c10_measure(laser[:2], depth[:2])) is U
+
+
+def test_c11_transfer_keeps_a_share_of_e0_over_seeds():
+    e0 = np.array([0.8, 0.7, 0.9, 0.75, 0.85])
+
+    def measure(e3):
+        return ledger.c11_measure(
+            {
+                "laser": {"E0": e0, "E1": e0, "E2": e0, "E3": e3},
+                "depth": {"E0": e0, "E1": e0, "E2": e0, "E3": e3},
+            }
+        )
+
+    assert ledger.c11_verdict(measure(e0)) is C  # E3 keeps all of E0
+    assert ledger.c11_verdict(measure(0.5 * e0)) is R
+    assert ledger.c11_verdict(measure(ledger.C11_KEEP * e0 + np.array([0.1, -0.1, 0.05, -0.05, 0.0]))) is I
+    m = measure(e0)
+    assert m.success["E0"] == pytest.approx(e0.mean()) and m.keep.n_seeds == 5
+    zero = np.zeros(5)
+    m0 = ledger.c11_measure({"laser": dict.fromkeys(("E0", "E1", "E2", "E3"), zero)})
+    assert ledger.c11_verdict(m0) is N
 
 
 GOOD_C12 = {
@@ -241,14 +259,21 @@ def test_each_tolerance_states_the_thresholds_its_predicate_uses():
     assert "below 0.05 m/s" in ledger.C4_TOLERANCE
     assert "< 0.05" in ledger.C5_TOLERANCE
     assert ">= 50% of" in ledger.C6_TOLERANCE
-    assert ">= 80% of" in ledger.C11_TOLERANCE and "partly at >= 50%" in ledger.C11_TOLERANCE
+    assert ">= 80% of" in ledger.C11_TOLERANCE and "t interval over seeds" in ledger.C11_TOLERANCE
     c12 = ledger.c12_tolerance(GOOD_C12)
     assert "< 1e-5" in c12 and "2 x" in c12 and "noise floor" in c12
     assert "<= 5 points" in c12 and "10% of the 200 ms" in c12
     assert "wholly above 0" in ledger.separated_tolerance("a", "b")
-    for text in (ledger.C4_TOLERANCE, ledger.C7_TOLERANCE):
-        assert text.startswith(ledger.NO_MARGIN) and "partly" in text
-    for text in (ledger.C6_TOLERANCE, ledger.C8_TOLERANCE, ledger.C14_TOLERANCE):
+    assert ledger.C4_TOLERANCE.startswith(ledger.NO_MARGIN) and "partly" in ledger.C4_TOLERANCE
+    for text in (
+        ledger.C6_TOLERANCE,
+        ledger.C7_TOLERANCE,
+        ledger.C8_TOLERANCE,
+        ledger.C9_TOLERANCE,
+        ledger.C10_TOLERANCE,
+        ledger.C11_TOLERANCE,
+        ledger.C14_TOLERANCE,
+    ):
         assert "interval" in text and "underpowered on fewer than 5 seeds" in text
     assert "not testable" in ledger.C7_TOLERANCE
 
@@ -300,3 +325,15 @@ def test_c3b_depth_target_on_both_sides():
     assert ledger.depth_verdict(m(target - 0.2, target - 0.01)) is R
     assert ledger.depth_verdict(m(target + 0.01, target + 0.2, seeds=3)) is U
     assert f"{ledger.DEPTH_GOAL:.0%}" in ledger.C3B_TOLERANCE
+
+
+def test_an_underpowered_comparison_says_how_many_seeds_a_verdict_would_need():
+    from thesis_lib.core.stats import seeds_needed
+
+    a, b = np.array([0.5, 0.7, 0.6]), np.array([0.4, 0.5, 0.45])
+    m = ledger.seed_comparison(a, b)
+    expected = seeds_needed(a.mean() - b.mean(), np.sqrt((a.var(ddof=1) + b.var(ddof=1)) / 2), groups=2)
+    assert f"about {expected} seeds would tell a difference of +15% from 0" in ledger.comparison_text(m)
+    assert "no spread between seeds" in ledger.needs(ledger.seed_comparison([0.5], [0.4]))
+    five = ledger.seed_comparison(np.linspace(0.5, 0.7, 5), np.linspace(0.4, 0.5, 5))
+    assert ledger.needs(five) == "" and "underpowered" not in ledger.comparison_text(five)

@@ -5,10 +5,12 @@ glued from a run (``{glue:text}``) or quoted from a thesis (``{thesis}``); and
 import re
 
 import jupytext
+import numpy as np
 import pytest
 from conftest import ROOT
 from test_notebooks import NOTEBOOKS
 
+from thesis_lib.core import prose
 from thesis_lib.core.prose import premise
 
 #: A number with a unit a run could have produced: what the text must not type by hand.
@@ -56,7 +58,7 @@ def test_the_detector_sees_typed_numbers_and_nothing_else():
     assert typed_numbers(clean) == []
 
 
-def prose(cell) -> str:
+def reader_text(cell) -> str:
     """What a reader reads of ``cell``: a markdown cell's text, a code cell's figure caption."""
     if cell.cell_type == "markdown":
         return cell.source
@@ -66,14 +68,24 @@ def prose(cell) -> str:
 @pytest.mark.parametrize("entry", NOTEBOOKS)
 def test_no_number_of_a_run_is_typed_into_the_prose(entry):
     notebook = jupytext.read(ROOT / f"{entry}.md")
-    typed = [n for cell in notebook.cells for n in typed_numbers(prose(cell))]
+    typed = [n for cell in notebook.cells for n in typed_numbers(reader_text(cell))]
     assert not typed, (
         f"{entry}: glue these from the cell that computes them, or quote the thesis with {{thesis}}: {typed}"
     )
 
 
-def test_a_premise_fails_the_build_only_under_the_profiles_the_prose_describes():
-    assert premise(True, "FQI levels off", profile="book")
-    with pytest.raises(AssertionError, match="FQI levels off.*book profile"):
-        premise(False, "FQI levels off", profile="book")
-    assert premise(False, "FQI levels off", profile="smoke") is False
+def test_a_premise_fails_the_build_only_under_the_profiles_the_prose_describes(tmp_path, monkeypatch):
+    monkeypatch.setenv("THESIS_CACHE_DIR", str(tmp_path))
+    assert premise("FQI levels off", lambda m: m["rise"] < 0.5, rise=np.float64(0.1), profile="book")
+    assert prose.recorded("FQI levels off", "book") == {"rise": 0.1}
+    with pytest.raises(AssertionError, match=r"FQI levels off.*book profile.*\"rise\": 2"):
+        premise("FQI levels off", lambda m: m["rise"] < 0.5, rise=2, profile="book")
+    assert premise("FQI levels off", lambda m: m["rise"] < 0.5, rise=2, profile="smoke") is False
+    assert prose.recorded("FQI levels off", "smoke") == {"rise": 2}
+    assert prose.plain({"a": np.arange(2), "b": (np.True_, "x")}) == {"a": [0, 1], "b": [True, "x"]}
+    with pytest.raises(ValueError, match="sentence"):
+        premise("", lambda m: True)
+    with pytest.raises(ValueError, match="function of the measurements"):
+        premise("FQI levels off", True)
+    with pytest.raises(TypeError, match="must be a number"):
+        premise("FQI levels off", lambda m: True, run=object())

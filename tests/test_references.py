@@ -108,7 +108,37 @@ def test_every_check_of_a_shipped_stored_run_repeats_its_piece():
         if stored.check is not None:
             run = references.load(name)
             piece = registry.to_jsonable(stored.check())
-            assert piece and all(run.data[key] == value for key, value in piece.items()), name
+            assert piece and all(references._at(run.data, key) == value for key, value in piece.items()), name
+
+
+def test_a_piece_may_name_a_path_into_the_data_and_a_check_declares_what_it_cannot_run(toy, monkeypatch):
+    current, directory = toy
+    data = {"batch_r": {"mean": [67.1, 67.4]}, "n": 4}
+    assert references._at(data, "batch_r.mean[1]") == 67.4 and references._at(data, "n") == 4
+    assert references._at(data, "batch_r.mean[2]") is None and references._at(data, "batch_e.mean") is None
+    references.store("toy", directory=directory)
+    toy_spec = references.STORED["toy"]
+    monkeypatch.setitem(
+        references.STORED,
+        "toy",
+        dataclasses.replace(
+            toy_spec,
+            check=lambda: {"curve[0]": 1.5, "n": 4},
+            unchecked=("core/stats.py",),
+            unchecked_why="why",
+        ),
+    )
+    references.revalidate("toy", directory=directory)  # the path's value is as stored
+    code = json.loads((directory / "toy.json").read_text())["provenance"]["code"]
+    monkeypatch.setattr(references.StoredSpec, "code", lambda self: {**code, "core/stats.py": "0" * 12})
+    with pytest.raises(
+        references.StaleReference, match=r"core/stats\.py changed.*cannot run that code \(why\)"
+    ):
+        references.revalidate("toy", directory=directory)
+    with pytest.raises(ValueError, match="say why"):
+        references.register_stored(
+            "other", notebook="n.md", config=dict, directory=directory, unchecked=("a",)
+        )
 
 
 def test_the_command_line_lists_stored_runs_and_refuses_an_unknown_one(capsys):

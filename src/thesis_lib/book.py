@@ -190,9 +190,15 @@ def stored_evidence(parts: Sequence[str], ledgers: dict[str, Ledger], profile: s
         if not rows and profile not in spec.read_by:
             continue
         p = run.provenance
+        check = spec.check_doc or "no check: any change of its code needs the record re-made"
+        if spec.unchecked:
+            check += (
+                f" It cannot run {', '.join(spec.unchecked)} for every setting ({spec.unchecked_why}): "
+                "a change there needs the record re-made."
+            )
         evidence.append(
             StoredEvidence(
-                name, title, spec.notebook, rows, p["wall_time_s"] / 60, p["machine"], p["command"]
+                name, title, spec.notebook, rows, p["wall_time_s"] / 60, p["machine"], p["command"], check
             )
         )
     return evidence

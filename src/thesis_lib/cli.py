@@ -1,4 +1,5 @@
-"""Command line: ``python -m thesis_lib {list, reproduce, claims, precompute, execute, store, navigation}``.
+"""Command line: ``python -m thesis_lib {list, reproduce, claims, precompute, execute, store, premises,
+navigation}``.
 
 - ``list``: every registered figure id with the notebook that shows it;
 - ``reproduce ID [--profile P] [--out DIR]``: regenerate one figure as PNG (and its data as JSON);
@@ -11,6 +12,9 @@
 - ``store NAME [--revalidate]``: compute a stored reference run (:mod:`thesis_lib.core.references`) and
   write its file; with ``--revalidate``, repeat only its cheap check and accept today's code if the
   piece comes out as stored;
+- ``premises [--profile P] [--save]``: whether the fact behind each interpreting sentence of the pages
+  (:func:`thesis_lib.core.prose.premise`) holds on the measurements its page last recorded under the
+  profile; ``--save`` keeps the book profile's for the test suite (:data:`thesis_lib.core.prose.RECORD`);
 - ``navigation evaluate --agent A --sensor S --suite E --episodes N --seed S [--profile P] [--json]``:
   a Part II agent's goal, collision and time-out rates on fixed episodes of a suite, with 95%
   intervals (:mod:`thesis_lib.navigation.agents`; the agent is trained as the book trains it, or read
@@ -24,6 +28,7 @@ import json
 import sys
 
 from thesis_lib import book
+from thesis_lib.core import prose
 from thesis_lib.core.profiles import PROFILES
 from thesis_lib.core.runner import environment_fingerprint, library_fingerprint
 
@@ -71,6 +76,17 @@ def _parser() -> argparse.ArgumentParser:
         "--revalidate",
         action="store_true",
         help="repeat only the run's cheap check; accept the code as it is now if the piece is unchanged",
+    )
+    premises = commands.add_parser(
+        "premises", help="the facts behind the pages' interpreting sentences, on their recorded measurements"
+    )
+    premises.add_argument(
+        "--profile", help=f"one of {', '.join(PROFILES)} (default: $THESIS_PROFILE or book)"
+    )
+    premises.add_argument(
+        "--save",
+        action="store_true",
+        help="keep the book profile's measurements for the test suite (after make book)",
     )
     navigation = commands.add_parser("navigation", help="Part II: evaluate a trained agent")
     actions = navigation.add_subparsers(dest="action", required=True)
@@ -144,6 +160,13 @@ def main(argv: list[str] | None = None) -> int:
                 profile=args.profile,
             )
             print(json.dumps(result, indent=1) if args.json else _rates_table(result))
+        elif args.command == "premises":
+            if args.save:
+                print(f"wrote {prose.save_record()}")
+            else:
+                for p, holds in prose.report(args.profile):
+                    state = "not run" if holds is None else "holds" if holds else "FALSE"
+                    print(f"{state:<8} {p.page}: {p.sentence}")
         elif args.command == "store":
             print(f"wrote {book.store(args.name, revalidate=args.revalidate)}")
         elif args.command == "execute":

@@ -275,8 +275,8 @@ class Ledger:
 @dataclass(frozen=True)
 class StoredEvidence:
     """A stored run the build reads rather than repeats: its name, its Part and page, the ledger rows
-    whose measurement rests on it under this profile, its measured cost, and the command that
-    recomputes it."""
+    whose measurement rests on it under this profile, its measured cost, the command that
+    recomputes it, and how a change of code is checked against it (``check``)."""
 
     name: str
     part: str
@@ -285,6 +285,7 @@ class StoredEvidence:
     minutes: float
     machine: str
     command: str
+    check: str = ""
 
 
 #: the columns of the overview's count table
@@ -337,7 +338,7 @@ class Summary:
                 rows = ", ".join(s.rows) or "figures only"
                 lines.append(
                     f"- {s.name} ({s.part}, {s.page}): {rows}; {s.minutes:.0f} min on {s.machine}; "
-                    f"`{s.command}`"
+                    f"`{s.command}`" + (f"; checked by: {s.check}" if s.check else "")
                 )
         return "\n".join(lines)
 
@@ -398,6 +399,7 @@ class Summary:
             "ledger rows it decides",
             "cost when it was made",
             "recompute with",
+            "a change of code is checked by",
         )
         body = "".join(
             "<tr>"
@@ -410,6 +412,7 @@ class Summary:
                     esc(", ".join(s.rows) or "figures only"),
                     esc(f"{s.minutes:.0f} min on {s.machine}"),
                     f"<code>{esc(s.command)}</code>",
+                    esc(s.check),
                 )
             )
             + "</tr>"

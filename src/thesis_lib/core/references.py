@@ -32,6 +32,7 @@ import datetime
 import json
 import os
 import platform
+import re
 import subprocess
 import time
 from collections.abc import Callable
@@ -96,6 +97,8 @@ class StoredSpec:
     check_doc: str = ""
     module: str | None = None
     read_by: tuple[str, ...] = ("book",)
+    unchecked: tuple[str, ...] = ()
+    unchecked_why: str = ""
 
     def code(self) -> dict[str, str]:
         """``{module file: hash}`` of the code the computation uses (see the module docstring): the
@@ -123,22 +126,37 @@ def register_stored(
     directory: Path,
     check: Callable[[], dict[str, Any]] | None = None,
     read_by: tuple[str, ...] = ("book",),
+    unchecked: tuple[str, ...] = (),
+    unchecked_why: str = "",
 ):
     """Decorator registering ``compute() -> data`` as the stored run ``name`` of configuration ``config()``,
     kept in ``directory`` (its Part's ``stored/`` folder), which the profiles ``read_by`` read instead of
     computing it (the results overview lists it under them).
 
     ``check() -> piece``, if given, re-computes cheaply a piece of the data: ``piece`` maps some keys of
-    ``data`` to the values they must hold (its docstring says what it repeats). It lets
-    :func:`revalidate` accept a change of code that leaves the piece as it was.
+    ``data``, or paths into it (``"batch_r.mean[0]"``), to the values they must hold (its docstring
+    says what it repeats). It lets :func:`revalidate` accept a change of code that leaves the piece as
+    it was, except in the modules ``unchecked`` (paths inside the package, ``"navigation/ddpg.py"``):
+    code the check does not run, for the reason ``unchecked_why``.
     """
+    if unchecked and not unchecked_why:
+        raise ValueError(f"stored run {name!r}: say why its check cannot run {unchecked}")
 
     def decorator(compute: Callable[[], dict[str, Any]]) -> Callable[[], dict[str, Any]]:
         if name in STORED:
             raise ValueError(f"stored run {name!r} is registered twice")
         doc = (check.__doc__ or "").strip().split("\n\n")[0] if check is not None else ""
         STORED[name] = StoredSpec(
-            name, notebook, compute, config, directory, check, " ".join(doc.split()), read_by=tuple(read_by)
+            name,
+            notebook,
+            compute,
+            config,
+            directory,
+            check,
+            " ".join(doc.split()),
+            read_by=tuple(read_by),
+            unchecked=tuple(unchecked),
+            unchecked_why=unchecked_why,
         )
         return compute
 
@@ -159,7 +177,8 @@ def path(name: str, directory: Path | None = None) -> Path:
 
 
 def _commit() -> str:
-    root = Path(__file__).resolve().parents[2]
+    """The checkout's commit, marked where ``src/`` has uncommitted changes."""
+    root = Path(__file__).resolve().parents[3]  # src/thesis_lib/core/references.py -> the checkout
     try:
         head = subprocess.run(
             ["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True, check=True
@@ -254,15 +273,24 @@ def revalidate(name: str, *, directory: Path | None = None) -> Path:
     """Repeat the stored run's ``check`` and, if its piece comes out exactly as stored, record that the
     code the library has now gives it (``provenance["revalidated"]``); return the file's path.
 
-    Raises :class:`StaleReference` if the run has no check, if its configuration differs, or if the
+    Raises :class:`StaleReference` if the run has no check, if its configuration differs, if a module
+    its check cannot run (``unchecked``) differs from the code the record was computed with, or if the
     piece differs (naming the keys): then only re-making the record mends it.
     """
     stored = spec(name)
     if stored.check is None:
         raise StaleReference(f"stored run {name!r} has no cheap check; re-make it with `store {name}`")
     record = _read(name, directory)
+    made_with, now = record["provenance"].get("code", {}), stored.code()
+    moved = [m for m in stored.unchecked if now.get(m) != made_with.get(m)]
+    if moved:
+        raise StaleReference(
+            f"stored run {name!r}: {', '.join(moved)} changed since the record was made, and its check "
+            f"cannot run that code ({stored.unchecked_why}); re-make it with "
+            f"`python -m thesis_lib store {name}`"
+        )
     piece = registry.to_jsonable(stored.check())
-    differing = sorted(k for k, v in piece.items() if record["data"].get(k) != v)
+    differing = sorted(k for k, v in piece.items() if _at(record["data"], k) != v)
     if differing:
         raise StaleReference(
             f"stored run {name!r}: the re-computed {', '.join(differing)} differ from the stored ones; "
@@ -280,6 +308,23 @@ def revalidate(name: str, *, directory: Path | None = None) -> Path:
     target = path(name, directory)
     target.write_text(json.dumps(record, indent=1) + "\n")
     return target
+
+
+def _at(data: dict[str, Any], key: str) -> Any:
+    """``data[key]``, or the value at a path into it: ``"a.b[2]"`` is ``data["a"]["b"][2]`` (None where
+    the path leads nowhere)."""
+    value: Any = data
+    for part in re.findall(r"[^.\[\]]+|\[\d+\]", key):
+        if part.startswith("["):
+            index = int(part[1:-1])
+            if not (isinstance(value, list) and index < len(value)):
+                return None
+            value = value[index]
+        elif isinstance(value, dict) and part in value:
+            value = value[part]
+        else:
+            return None
+    return value
 
 
 def _differences(stored: Any, expected: Any, prefix: str = "") -> list[str]:

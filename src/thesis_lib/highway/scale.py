@@ -16,6 +16,7 @@ build's own protocol under two more seeds; :func:`seed_spread` sets the three se
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -130,16 +131,30 @@ def _summary(experiment: highway.FQIExperiment, extra: list[np.ndarray]) -> dict
     }
 
 
-def thesis_scale_check() -> dict:
-    """Collects batch R of the thesis scale again from its seed and repeats its mean reward exactly
-    (the simulator, the random policy and the seeding have not moved; about a minute).
+def first_iterate(config: highway.ProtocolConfig, seed: int) -> dict:
+    """Batch R of ``seed`` collected again, FQI's first iterate fitted on it and its greedy policy scored
+    on the evaluation runs, as the stored run did: batch R's mean reward and the iterate's mean speed
+    (one FQI iteration and one evaluation batch: the regressor of the first iteration does not depend
+    on how many follow)."""
+    batch = highway.collect_batch(
+        dt.fixed_policy("random", seed=seed), config.env, config.batch_transitions, seed
+    )
+    runs = highway.fqi_final_run(dataclasses.replace(config, fqi_iterations=1), seed)
+    return {
+        "rewards_mean": float(batch.rewards.mean()),
+        "first_mean": float(np.array([runs]).mean(axis=1)[0]),
+    }
 
-    FQI itself is not repeated: that is the hour the stored run saves.
+
+def thesis_scale_check() -> dict:
+    """Collects batch R of the thesis scale again, fits FQI's first iterate on it and scores it on the
+    evaluation runs: batch R's mean reward and the first iterate's mean speed must repeat exactly (about
+    a minute).
+
+    The other iterates are not repeated: they are the hour the stored run saves.
     """
-    config = highway.protocol(REFERENCE_PROFILE)
-    policy = dt.fixed_policy("random", seed=highway.BASE_SEED)
-    batch = highway.collect_batch(policy, config.env, config.batch_transitions, highway.BASE_SEED)
-    return {"rewards_r_mean": float(batch.rewards.mean())}
+    again = first_iterate(highway.protocol(REFERENCE_PROFILE), highway.BASE_SEED)
+    return {"rewards_r_mean": again["rewards_mean"], "batch_r.mean[0]": again["first_mean"]}
 
 
 @register_stored(
@@ -224,21 +239,19 @@ def seeds_config() -> dict:
 
 
 def book_seeds_check() -> dict:
-    """Collects batch R of every extra seed again and repeats its mean reward exactly (the simulator,
-    the random policy and the seeding have not moved; about ten seconds).
+    """For every extra seed, collects batch R again, fits FQI's first iterate on it and scores it on the
+    evaluation runs: batch R's mean reward and the first iterate's mean speed must repeat exactly (about
+    a minute).
 
-    FQI itself is not repeated: that is the quarter of an hour the stored run saves.
+    The other iterates, and batch E, are not repeated: they are the quarter of an hour the stored run
+    saves.
     """
     config = highway.protocol(SEEDS_PROFILE)
-    means = [
-        float(
-            highway.collect_batch(
-                dt.fixed_policy("random", seed=s), config.env, config.batch_transitions, s
-            ).rewards.mean()
-        )
-        for s in extra_seeds()
-    ]
-    return {"rewards_r_mean": means}
+    again = [first_iterate(config, s) for s in extra_seeds()]
+    return {
+        "rewards_r_mean": [a["rewards_mean"] for a in again],
+        **{f"batch_r[{i}].mean[0]": a["first_mean"] for i, a in enumerate(again)},
+    }
 
 
 @register_stored(

@@ -198,7 +198,14 @@ def stored_check() -> dict:
 
 
 @register_stored(
-    STORED_ABLATIONS, notebook=NOTEBOOK, config=stored_config, directory=STORED_DIR, check=stored_check
+    STORED_ABLATIONS,
+    notebook=NOTEBOOK,
+    config=stored_config,
+    directory=STORED_DIR,
+    check=stored_check,
+    unchecked=("navigation/ddpg.py", "navigation/env.py"),
+    unchecked_why="it trains the first stored ablation only (no shaping, about 1,000 gradient updates), not "
+    "the contact-termination rule, the fixed layout, or the networks without normalisation or wider",
 )
 def stored_ablation_runs() -> dict:
     """The ablations the book profile does not train while building, trained and evaluated at that
@@ -356,7 +363,8 @@ def working_stored_config() -> dict:
 def working_stored_check() -> dict:
     """Trains the first stored working-agent ablation's first seed (batch normalisation: no batched
     model) for its first 2,000 steps and repeats its training episodes in that span (outcomes and
-    returns), bit for bit (about 20 s)."""
+    returns), bit for bit (about 20 s). The span lies inside the uniform warm-up: the learner is not
+    run, and a change to it needs the record re-made."""
     config, seed = (
         working_config(WORKING_CHANGES[0], STORED_PROFILE),
         nav.agent_seeds(STORED_PROFILE, "working")[0],
@@ -370,6 +378,9 @@ def working_stored_check() -> dict:
     config=working_stored_config,
     directory=STORED_DIR,
     check=working_stored_check,
+    unchecked=("navigation/ddpg.py", "navigation/batched.py", "navigation/env.py"),
+    unchecked_why="its 2,000 steps lie inside the 5,000-step uniform warm-up, so no gradient update runs, "
+    "and the raw-distance input is not trained",
 )
 def stored_working_ablations() -> dict:
     """The working-agent ablations, trained and scored at the book profile: batch normalisation (three

@@ -192,7 +192,14 @@ def stored_check() -> dict:
 
 
 @register_stored(
-    STORED_LADDER, notebook=NOTEBOOK, config=stored_config, directory=STORED_DIR, check=stored_check
+    STORED_LADDER,
+    notebook=NOTEBOOK,
+    config=stored_config,
+    directory=STORED_DIR,
+    check=stored_check,
+    unchecked=("navigation/ddpg.py", "navigation/batched.py", "navigation/env.py"),
+    unchecked_why="it trains the first stored rung only (plain networks, about 1,000 gradient updates), not "
+    "the later rungs' progress reward, uniform warm-up, TD3 fixes or two updates per step",
 )
 def stored_ladder_runs() -> dict:
     """The rungs between the thesis's recipe and the working agent, trained and scored on E0 at the book

@@ -24,6 +24,7 @@ from thesis_lib.core.stats import (
     difference_interval,
     power_text,
     seed_interval,
+    seeds_needed,
     welch_interval,
 )
 from thesis_lib.navigation import ablation as ab
@@ -288,6 +289,23 @@ def seed_comparison(a, b, bounds=(-np.inf, np.inf)) -> Comparison:
     )
 
 
+def table_comparison(a: np.ndarray, b: np.ndarray, bounds=(-np.inf, np.inf)) -> Comparison:
+    """A per-episode statistic of A and B as seeds x episodes tables on the same fixed episodes: two-way t
+    intervals over seeds and layouts, and the difference paired by episode."""
+    return Comparison(
+        crossed_interval(a, bounds=bounds), crossed_interval(b, bounds=bounds), difference_interval(a, b)
+    )
+
+
+def path_comparison(a: list[Evaluation], b: list[Evaluation]) -> Comparison | None:
+    """The per-seed path ratio (goal episodes only) of A against B (:func:`seed_comparison`), or None
+    where a seed of either reached no goal, so that it has no path ratio."""
+    ratios = [np.array([e.mean_path_ratio for e in evals]) for evals in (a, b)]
+    return (
+        seed_comparison(*ratios, bounds=(1.0, np.inf)) if all(np.isfinite(r).all() for r in ratios) else None
+    )
+
+
 def tell(m: Comparison) -> str:
     """How A stands to B by the interval of their difference: ``"is above"``, ``"is below"``, or
     ``"cannot be told apart from"`` (overlap is not "no effect": the runs cannot decide)."""
@@ -308,7 +326,30 @@ def comparison_text(m: Comparison, spec: str = ".0%") -> str:
         tell = "the interval of the difference excludes 0"
     else:
         tell = "the interval of the difference contains 0: these runs cannot tell them apart"
-    return f"{m.a.text(spec)} vs {m.b.text(spec)}; difference {d.text('+' + spec)}: {tell}"
+    return f"{m.a.text(spec)} vs {m.b.text(spec)}; difference {d.text('+' + spec)}: {tell}{needs(m, spec)}"
+
+
+def needs(m: Comparison, spec: str = ".0%") -> str:
+    """Where the comparison has fewer than :data:`MIN_SEEDS` seeds, how many a verdict would need: the
+    seeds a two-sided t-test (5%, power 80%) needs to tell the measured difference from 0, given the
+    seeds' measured spread (Colas et al. 2018; two groups for independent seeds, else paired)."""
+    d = m.difference
+    if d.n_seeds >= MIN_SEEDS:
+        return ""
+    a, b = np.array(m.a.per_seed), np.array(m.b.per_seed)
+    two_groups = d.method.startswith("Welch")
+    spread = (
+        (np.sqrt((a.var(ddof=1) + b.var(ddof=1)) / 2) if min(a.size, b.size) > 1 else np.nan)
+        if two_groups
+        else (np.std(d.per_seed, ddof=1) if len(d.per_seed) > 1 else np.nan)
+    )
+    if not np.isfinite(spread) or not np.isfinite(d.estimate):
+        return "; underpowered: no spread between seeds to size a power analysis on"
+    n = seeds_needed(d.estimate, float(spread), groups=2 if two_groups else 1)
+    size = f"a difference of {d.estimate:+{spec}}"
+    if n is None:
+        return f"; underpowered: more than 10,000 seeds would be needed to tell {size} from 0"
+    return f"; underpowered: about {n} seeds would tell {size} from 0 (t-test, 80% power at 5%)"
 
 
 def comparison_verdict(m: Comparison) -> Verdict:
@@ -407,17 +448,39 @@ def c6_intervals(m: C6Measure) -> dict[str, Interval]:
 # C7 (sec. 5.2.2) ------------------------------------------------------------------------------------
 
 C7_TOLERANCE = (
-    f"{NO_MARGIN}: the eq. 5.3 agent's path ratio (goals only) no longer and its mean clearance no smaller "
-    "than the no-shaping agent's; one of the two: partly; not testable where either agent reached no goal "
-    "(no path ratio)"
+    "on E0, the eq. 5.3 agent's path ratio (goal episodes only) below the no-shaping agent's (Welch-Hsu t "
+    "interval of the difference of the per-seed means wholly below 0) and its clearance above it (two-way t "
+    "interval over seeds x layouts of the difference, paired by episode, wholly above 0); one of the two: "
+    "partly; not testable where a seed reached no goal (no path ratio); underpowered on fewer than 5 seeds"
 )
 
 
-def c7_verdict(m: tuple[float, float, float, float]) -> Verdict:
-    """C7 from (path ratio, clearance) of the eq. 5.3 agent, then of the no-shaping agent."""
-    if not (np.isfinite(m[0]) and np.isfinite(m[2])):
+@dataclass(frozen=True)
+class C7Measure:
+    """C7: path ratio (None where a seed reached no goal) and mean clearance on E0, eq. 5.3 against
+    no shaping."""
+
+    path: Comparison | None
+    clearance: Comparison
+
+
+def c7_measure(shaped: list[Evaluation], plain: list[Evaluation]) -> C7Measure:
+    clearance = [np.array([e.mean_clearance for e in evals]) for evals in (shaped, plain)]
+    return C7Measure(path_comparison(shaped, plain), table_comparison(*clearance, bounds=(0.0, np.inf)))
+
+
+def c7_verdict(m: C7Measure) -> Verdict:
+    """C7: shorter paths and more clearance under eq. 5.3, each by the interval of its difference."""
+    if m.path is None:
         return Verdict.NOT_TESTABLE
-    return _relative_verdict(int(m[0] <= m[2]) + int(m[1] >= m[3]), 2)
+    return all_of(interval_verdict(m.path.difference, direction=-1), comparison_verdict(m.clearance))
+
+
+def c7_text(m: C7Measure) -> str:
+    path = "no path ratio (a seed reached no goal)" if m.path is None else comparison_text(m.path, ".2f")
+    return (
+        f"path ratio eq. 5.3 vs no shaping {path}; mean clearance (m) {comparison_text(m.clearance, '.2f')}"
+    )
 
 
 # C8 (sec. 5.2.2, a consequence) ---------------------------------------------------------------------
@@ -453,46 +516,128 @@ def c8_text(m: C8Measure) -> str:
 # C9 (sec. 5.2.3) ------------------------------------------------------------------------------------
 
 C9_TOLERANCE = (
-    f"{NO_MARGIN}: the sensor-rule agent has a higher median minimum clearance on E0 and a lower E1 "
-    "contact rate than the contact-terminated agent; one of the two: partly"
+    "the sensor-rule agent's minimum clearance on E0 above the contact-terminated agent's and its E1 "
+    "contact rate below it (two-way t intervals over seeds x layouts of each difference, paired by "
+    "episode, wholly on the claimed side of 0); one of the two: partly; underpowered on fewer than 5 seeds"
 )
 
 
-def c9_verdict(m: tuple[float, float, float, float]) -> Verdict:
-    """C9 from (median minimum clearance sensor rule, contact rule, E1 contacts sensor rule, contact)."""
-    return _relative_verdict(int(m[0] > m[1]) + int(m[2] < m[3]), 2)
+@dataclass(frozen=True)
+class C9Measure:
+    """C9: minimum clearance on E0 and contact rate on E1, the sensor rule against contact termination."""
+
+    clearance: Comparison
+    contact: Comparison
+
+
+def c9_measure(evals: dict, sensor_rule: str, contact_rule: str) -> C9Measure:
+    """C9 from the ablation evaluations ``evals[(name, suite)]`` of the two termination rules."""
+
+    def table(name: str, suite: str, field: str) -> np.ndarray:
+        return np.array([getattr(e, field) for e in evals[(name, suite)]], dtype=float)
+
+    return C9Measure(
+        table_comparison(
+            *(table(n, "E0", "min_clearance") for n in (sensor_rule, contact_rule)), (0.0, np.inf)
+        ),
+        table_comparison(*(table(n, "E1", "contact") for n in (sensor_rule, contact_rule)), (0.0, 1.0)),
+    )
+
+
+def c9_verdict(m: C9Measure) -> Verdict:
+    """C9: more clearance on E0 and fewer contacts on E1 under the sensor rule."""
+    return all_of(comparison_verdict(m.clearance), interval_verdict(m.contact.difference, direction=-1))
+
+
+def c9_text(m: C9Measure) -> str:
+    return (
+        f"minimum clearance on E0 (m) sensor rule vs contact {comparison_text(m.clearance, '.2f')}; "
+        f"E1 contact rate {comparison_text(m.contact)}"
+    )
 
 
 # C10 (sec. 5.2.3, geometry) -------------------------------------------------------------------------
 
 C10_TOLERANCE = (
-    f"{NO_MARGIN}: an unsensed-contact rate above 0 on E0 and E1 with either sensor, and a higher one for "
-    "the depth camera than the laser; one of the two: partly"
+    "an unsensed contact seen on E0 or E1 (one suffices: the rule then misses contacts), and the depth "
+    "camera's share of episodes with one above the laser's (the interval of the difference, paired by "
+    "episode, over seeds x layouts, wholly above 0); one of the two: partly; underpowered on fewer than 5 "
+    "seeds"
 )
 
 
-def c10_verdict(m: tuple[float, float]) -> Verdict:
-    """C10 from the (laser, depth) shares of episodes with an unsensed contact."""
-    return _relative_verdict(int(max(m) > 0) + int(m[1] > m[0]), 2)
+@dataclass(frozen=True)
+class C10Measure:
+    """C10: how many unsensed contacts each sensor's working agent met on E0 and E1, and the share of
+    episodes with one, depth camera against laser."""
+
+    seen: dict[str, int]
+    share: Comparison
+
+
+def c10_measure(laser: list[np.ndarray], depth: list[np.ndarray]) -> C10Measure:
+    """C10 from each sensor's per-seed 0/1 arrays of unsensed contacts over its E0 and E1 episodes."""
+    tables = {"laser": np.array(laser, dtype=float), "depth": np.array(depth, dtype=float)}
+    return C10Measure(
+        {sensor: int(t.sum()) for sensor, t in tables.items()},
+        table_comparison(tables["depth"], tables["laser"], (0.0, 1.0)),
+    )
+
+
+def c10_verdict(m: C10Measure) -> Verdict:
+    """C10: some unsensed contact (a count: one is proof), and more with the depth camera."""
+    seen = Verdict.CONFIRMED if sum(m.seen.values()) else Verdict.REFUTED
+    return all_of(seen, comparison_verdict(m.share))
+
+
+def c10_text(m: C10Measure) -> str:
+    return (
+        f"working agent, unsensed contacts on E0 and E1: laser {m.seen['laser']}, depth {m.seen['depth']}; "
+        f"share of episodes with one, depth vs laser {comparison_text(m.share, '.1%')}"
+    )
 
 
 # C11 (sec. 5.1, the 3-D stage) ----------------------------------------------------------------------
 
-#: the share of the E0 success that E3 must keep: confirmed, partly (REC)
-C11_KEEP, C11_PARTLY = 0.8, 0.5
+#: the share of the E0 success that E3 must keep (REC)
+C11_KEEP = 0.8
 C11_TOLERANCE = (
-    f"E3 success >= {C11_KEEP:.0%} of the E0 success (laser and depth, mean): a choice, the thesis prints "
-    f"no rate; partly at >= {C11_PARTLY:.0%}; not testable where the E0 success is 0"
+    f"E3 success >= {C11_KEEP:.0%} of the E0 success (a choice: the thesis prints no rate): the t interval "
+    f"over seeds of E3 - {C11_KEEP:.0%} x E0 (per seed, the mean of the laser and depth agents) wholly above "
+    "0 confirms, wholly below refutes, a straddle is inconclusive; not testable where the E0 success is 0; "
+    "underpowered on fewer than 5 seeds"
 )
 
 
-def c11_verdict(m: tuple[float, float, float, float]) -> Verdict:
-    """C11 from the (E0, E1, E2, E3) success rates; only E0 and E3 decide."""
-    if m[0] == 0:
-        return Verdict.NOT_TESTABLE
-    if _at_least(m[3], C11_KEEP * m[0]):
-        return Verdict.CONFIRMED
-    return Verdict.PARTLY if _at_least(m[3], C11_PARTLY * m[0]) else Verdict.REFUTED
+@dataclass(frozen=True)
+class C11Measure:
+    """C11: the working agents' success on E0-E3 (mean of laser and depth, over seeds) and, per seed,
+    what E3 keeps of E0."""
+
+    success: dict[str, float]
+    keep: Interval
+
+
+def c11_measure(success: dict[str, dict[str, np.ndarray]]) -> C11Measure:
+    """C11 from ``success[sensor][suite]``, the per-seed success rates of each sensor's working agent."""
+    per_seed = {
+        s: np.mean([success[sensor][s] for sensor in success], axis=0) for s in ("E0", "E1", "E2", "E3")
+    }
+    keep = seed_interval(per_seed["E3"] - C11_KEEP * per_seed["E0"], bounds=(-1.0, 1.0))
+    return C11Measure({s: float(v.mean()) for s, v in per_seed.items()}, keep)
+
+
+def c11_verdict(m: C11Measure) -> Verdict:
+    """C11: E3 keeps :data:`C11_KEEP` of the E0 success, by the interval over seeds."""
+    return Verdict.NOT_TESTABLE if m.success["E0"] == 0 else interval_verdict(m.keep)
+
+
+def c11_text(m: C11Measure) -> str:
+    rates = ", ".join(f"{s} {v:.0%}" for s, v in m.success.items())
+    return (
+        f"working agent, success (laser and depth, mean) {rates}; E3 minus {C11_KEEP:.0%} of E0 "
+        f"{m.keep.text('+.0%')}"
+    )
 
 
 # C12 (ch. 1, TensorRT) ------------------------------------------------------------------------------
@@ -585,9 +730,7 @@ class C14Measure:
 
 
 def c14_measure(ddpg: list[Evaluation], dqn: list[Evaluation]) -> C14Measure:
-    ratios = [np.array([e.mean_path_ratio for e in evals]) for evals in (ddpg, dqn)]
-    path = seed_comparison(*ratios) if all(np.isfinite(r).all() for r in ratios) else None
-    return C14Measure(outcome_comparison(ddpg, dqn), path)
+    return C14Measure(outcome_comparison(ddpg, dqn), path_comparison(ddpg, dqn))
 
 
 def c14_verdict(m: C14Measure) -> Verdict:
@@ -641,9 +784,6 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             float(c.eval_success[:, -1].mean()),
         )
 
-    def e0(name: str, stat) -> float:
-        return _mean([stat(e) for e in abl.evals[(name, "E0")]])
-
     def clearance(name: str) -> np.ndarray:
         """The per-seed mean clearance on E0 of the ablation ``name``."""
         return np.array([np.mean(e.mean_clearance) for e in abl.evals[(name, "E0")]])
@@ -657,13 +797,16 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
     template, mu0 = "template, µ_v = 0.5 (Table 5.1)", "template, µ_v = 0"
     eps_last = float(np.mean(thesis_laser.values["epsilon"][:, -1]))
     working = {sensor: agent_label("working", sensor) for sensor in SENSORS}
-    unsensed = {
-        sensor: _mean([e.unsensed.mean() for s in ("E0", "E1") for e in table[(label, s)]])
+    unsensed = {  # per seed, its E0 episodes then its E1 episodes
+        sensor: [
+            np.concatenate([e0.unsensed, e1.unsensed])
+            for e0, e1 in zip(table[(label, "E0")], table[(label, "E1")])
+        ]
         for sensor, label in working.items()
     }
     transfer = {
-        s: _mean([_success(table[(label, s)]) for label in working.values()])
-        for s in ("E0", "E1", "E2", "E3")
+        sensor: {s: np.array([e.success for e in table[(label, s)]]) for s in ("E0", "E1", "E2", "E3")}
+        for sensor, label in working.items()
     }
     c12 = navigation_deploy.c12(profile)
     wab = ab.working_ablations(profile)
@@ -677,12 +820,6 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         return f"{text} (working agent, {n} seeds each){where}"
 
     steps_ladder = navigation_ladder.ladder(profile)
-
-    def contact_e1(name: str) -> float:
-        return _mean([e.contact.mean() for e in abl.evals[(name, "E1")]])
-
-    def min_clear(name: str) -> float:
-        return e0(name, lambda e: np.median(e.min_clearance))
 
     def if_run(names: tuple[str, ...], **kwargs) -> ClaimRecord:
         """``judge(**kwargs)`` (with ``measured`` a thunk) where the ablations ``names`` were run, by
@@ -848,17 +985,18 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "obstacles, compared with the terminal rewards alone (and a step cost)",
             source="thesis 001 sec. 5.2.2",
             thesis_value=None,
-            measured=lambda: tuple(
-                e0(n, stat)
-                for n in ("baseline", "no shaping")
-                for stat in (lambda e: e.mean_path_ratio, lambda e: np.mean(e.mean_clearance))
-            ),
+            measured=lambda: c7_measure(abl.evals[("baseline", "E0")], abl.evals[("no shaping", "E0")]),
             predicate=c7_verdict,
             tolerance=C7_TOLERANCE,
-            fmt=lambda m: (
-                f"path ratio {m[0]:.2f} vs {m[2]:.2f} (no shaping); mean clearance {m[1]:.2f} m vs "
-                f"{m[3]:.2f} m" + seeds_note
-            ),
+            fmt=lambda m: c7_text(m) + seeds_note,
+            intervals=lambda m: {
+                **(
+                    comparison_intervals(m.path, "path ratio eq. 5.3", "path ratio no shaping")
+                    if m.path
+                    else {}
+                ),
+                **comparison_intervals(m.clearance, "clearance eq. 5.3", "clearance no shaping"),
+            },
         ),
         judge(
             id="C8",
@@ -889,18 +1027,14 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "learned behaviour safer than ending them on physical contact",
             source="thesis 001 sec. 5.2.3",
             thesis_value=None,
-            measured=lambda: (
-                min_clear("baseline"),
-                min_clear("contact termination"),
-                contact_e1("baseline"),
-                contact_e1("contact termination"),
-            ),
+            measured=lambda: c9_measure(abl.evals, "baseline", "contact termination"),
             predicate=c9_verdict,
             tolerance=C9_TOLERANCE,
-            fmt=lambda m: (
-                f"median minimum clearance on E0 {m[0]:.2f} m (sensor rule) vs {m[1]:.2f} m "
-                f"(contact); E1 contact rate {m[2]:.0%} vs {m[3]:.0%}" + seeds_note
-            ),
+            fmt=lambda m: c9_text(m) + seeds_note,
+            intervals=lambda m: {
+                **comparison_intervals(m.clearance, "min clearance sensor rule", "min clearance contact"),
+                **comparison_intervals(m.contact, "E1 contacts sensor rule", "E1 contacts contact"),
+            },
         ),
         judge(
             id="C10",
@@ -908,13 +1042,11 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "beyond 1 m); the depth camera (90 degrees) misses more",
             source="thesis 001 sec. 5.2.3 (geometry)",
             thesis_value=None,
-            measured=(unsensed["laser"], unsensed["depth"]),
+            measured=c10_measure(unsensed["laser"], unsensed["depth"]),
             predicate=c10_verdict,
             tolerance=C10_TOLERANCE,
-            fmt=lambda m: (
-                f"working agent, episodes with an unsensed contact on E0 and E1: laser {m[0]:.1%}, depth "
-                f"{m[1]:.1%}"
-            ),
+            fmt=c10_text,
+            intervals=lambda m: comparison_intervals(m.share, "unsensed depth", "unsensed laser"),
         ),
         judge(
             id="C11",
@@ -923,13 +1055,11 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             "success)",
             source="thesis 001 sec. 5.1 (3-D stage)",
             thesis_value=MISSING,
-            measured=tuple(transfer[s] for s in ("E0", "E1", "E2", "E3")),
+            measured=c11_measure(transfer),
             predicate=c11_verdict,
             tolerance=C11_TOLERANCE,
-            fmt=lambda m: (
-                f"working agent, success (laser and depth, mean) E0 {m[0]:.0%}, E1 {m[1]:.0%}, "
-                f"E2 {m[2]:.0%}, E3 {m[3]:.0%}"
-            ),
+            fmt=c11_text,
+            intervals=lambda m: {f"E3 - {C11_KEEP:.0%} of E0": m.keep},
         ),
         judge(
             id="C12",
