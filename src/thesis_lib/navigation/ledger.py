@@ -817,7 +817,10 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
         n = len(wab.evals[("working agent", "E0")])
         stored = [name for name in names if name in wab.stored]
         where = f"; {', '.join(stored)}: from the stored run {ab.STORED_WORKING}" if stored else ""
-        return f"{text} (working agent, {n} seeds each){where}"
+        return (
+            f"{text} (working agent, {n} seeds each; on the episodes of seed {EVAL_SEED}, where the working "
+            f"recipe was chosen){where}"
+        )
 
     steps_ladder = navigation_ladder.ladder(profile)
 
