@@ -92,7 +92,7 @@ test: lint
 # then strip any local version label pip-compile wrote (torch==2.13.0+cpu where a local wheel was seen):
 # the public index hosts no such version, and the bare pin matches the local wheel too.
 lock: $(STAMP)
-	$(BIN)/pip-compile --extra dev --strip-extras --allow-unsafe --no-emit-index-url \
+	$(BIN)/pip-compile --extra book --extra lab --extra cluster --extra dev --strip-extras --allow-unsafe --no-emit-index-url \
 		--no-emit-find-links -o environment.lock pyproject.toml
 	sed -i -E 's/^([A-Za-z0-9_.-]+==[^+[:space:];]+)\+[A-Za-z0-9.]+/\1/' environment.lock
 
