@@ -6,7 +6,7 @@ import pytest
 
 from thesis_lib import book, cli
 from thesis_lib.cli import main
-from thesis_lib.core import registry
+from thesis_lib.core import registry, runner
 from thesis_lib.navigation import agents, env
 
 
@@ -33,6 +33,10 @@ def test_reproduce_writes_png_and_json(tmp_path, capsys):
     payload = json.loads((tmp_path / "background_vi-vs-pi.json").read_text())
     assert payload["profile"] == "smoke" and payload["id"] == "background/vi-vs-pi"
     assert len(payload["data"]["vi_pi_gap"]) == 3  # smoke: three random MDPs
+    made = payload["provenance"]  # what computed it
+    assert made["profile"] == "smoke" and made["library"] == runner.library_fingerprint()
+    assert made["environment"] == runner.environment_fingerprint() and made["cpus"] >= 1
+    assert made["packages"]["torch"].startswith("2.") and made["commit"] and made["date"].endswith("UTC")
 
 
 def test_unknown_id_and_profile_are_clear_errors(capsys):

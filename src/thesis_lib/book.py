@@ -32,6 +32,7 @@ from thesis_lib.background import catalog as background_catalog
 from thesis_lib.core import references, registry
 from thesis_lib.core.claims import Ledger, StoredEvidence, Summary, claim_anchor
 from thesis_lib.core.profiles import current_profile
+from thesis_lib.core.provenance import provenance
 from thesis_lib.core.registry import Declared
 from thesis_lib.highway import catalog as highway_catalog
 from thesis_lib.navigation import catalog as navigation_catalog
@@ -108,6 +109,7 @@ def _data_json(id: str, profile: str, values: Any) -> str:
         "id": id,
         "title": declared(id).title,
         "profile": profile,
+        "provenance": provenance(profile),
         "data": registry.to_jsonable(values),
     }
     return json.dumps(payload, indent=1)

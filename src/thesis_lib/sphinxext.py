@@ -4,7 +4,9 @@
   package (pinned in ``environment.lock``) are copied to ``_static/mathjax`` and ``mathjax_path``
   points there, so that mathematics renders with no network.
 - ``{{ thesis_profile }}`` (a MyST substitution) names the profile of :mod:`thesis_lib.core.profiles`
-  that built the pages, and notebook outputs are cached per profile, so that switching
+  that built the pages, and ``{{ build_provenance }}`` what built them (the commit, the code's and the
+  environment's fingerprints, the key packages, the cores and the date;
+  :mod:`thesis_lib.core.provenance`), and notebook outputs are cached per profile, so that switching
   ``THESIS_PROFILE`` never shows stale outputs of another profile; the cache is also keyed by a hash
   of the library's source (:func:`thesis_lib.core.runner.library_fingerprint`), since a notebook's
   outputs change when the library does even if its cells do not.
@@ -35,6 +37,7 @@ from sphinx.util.osutil import relative_uri
 
 from thesis_lib import __version__, book
 from thesis_lib.core.profiles import current_profile
+from thesis_lib.core.provenance import provenance
 from thesis_lib.core.runner import library_fingerprint
 
 MATHJAX_SOURCE = Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
@@ -42,12 +45,26 @@ MATHJAX_TARGET = "mathjax"  # under _static
 MATHJAX_ENTRY = "tex-chtml-full.js"
 
 
+def provenance_text(p: dict) -> str:
+    """The build's :func:`~thesis_lib.core.provenance.provenance` as one line of the execution page."""
+    packages = ", ".join(f"{name} {version}" for name, version in p["packages"].items())
+    return (
+        f"commit `{p['commit']}`; library `{p['library']}`; environment `{p['environment']}`; Python "
+        f"{p['python']}; {packages}; profile `{p['profile']}`; {p['cpus']} CPUs ({p['machine']}); built "
+        f"{p['date']}"
+    )
+
+
 def _configure(app: Sphinx, config: Config) -> None:
     if not (MATHJAX_SOURCE / MATHJAX_ENTRY).is_file():
         raise RuntimeError(f"MathJax not found at {MATHJAX_SOURCE}: install django-static-mathjax")
     config.mathjax_path = f"{MATHJAX_TARGET}/{MATHJAX_ENTRY}"
     profile = current_profile()
-    config.myst_substitutions = {**config.myst_substitutions, "thesis_profile": profile}
+    config.myst_substitutions = {
+        **config.myst_substitutions,
+        "thesis_profile": profile,
+        "build_provenance": provenance_text(provenance(profile)),
+    }
     profile_caches = Path(app.outdir).parent / ".jupyter_cache" / profile
     fingerprint = library_fingerprint(results_only=False)
     if profile_caches.is_dir():  # outputs made by older library code are never shown again

@@ -30,10 +30,7 @@ from __future__ import annotations
 
 import datetime
 import json
-import os
-import platform
 import re
-import subprocess
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -43,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from thesis_lib.core import registry, sources
+from thesis_lib.core.provenance import commit, machine
 from thesis_lib.core.runner import environment_fingerprint, is_presentation, library_fingerprint
 
 
@@ -176,32 +174,13 @@ def path(name: str, directory: Path | None = None) -> Path:
     return (directory or spec(name).directory) / f"{name}.json"
 
 
-def _commit() -> str:
-    """The checkout's commit, marked where ``src/`` has uncommitted changes."""
-    root = Path(__file__).resolve().parents[3]  # src/thesis_lib/core/references.py -> the checkout
-    try:
-        head = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--", "src"],
-            cwd=root,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown (not a git checkout)"
-    return f"{head} with uncommitted changes to src/" if dirty else head
-
-
 def store(name: str, *, directory: Path | None = None) -> Path:
     """Compute the stored run ``name`` with the library as it is and write its JSON file; return the path."""
     stored = spec(name)
     # the commit and library the run starts from: the checkout may move on while it runs
     provenance = {
         "command": f"python -m thesis_lib store {name}",
-        "commit": _commit(),
+        "commit": commit(),
         "library": library_fingerprint(),
         "environment": environment_fingerprint(),
         "code": stored.code(),
@@ -210,7 +189,7 @@ def store(name: str, *, directory: Path | None = None) -> Path:
     data = stored.compute()
     provenance |= {
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d"),
-        "machine": f"{os.cpu_count()} CPUs, {platform.machine()}, Python {platform.python_version()}",
+        "machine": machine(),
         "wall_time_s": round(time.perf_counter() - start, 1),
     }
     target = path(name, directory)
@@ -297,7 +276,7 @@ def revalidate(name: str, *, directory: Path | None = None) -> Path:
             f"re-make it with `python -m thesis_lib store {name}`"
         )
     record["provenance"]["revalidated"] = {
-        "commit": _commit(),
+        "commit": commit(),
         "library": library_fingerprint(),
         "environment": environment_fingerprint(),
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d"),
