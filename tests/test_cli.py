@@ -147,3 +147,13 @@ def test_version_prints_the_release_and_both_fingerprints(capsys):
     assert done.value.code == 0
     out = capsys.readouterr().out
     assert runner.library_fingerprint() in out and runner.environment_fingerprint() in out
+
+
+def test_list_and_premises_speak_json_too(capsys):
+    assert main(["list", "--json"]) == 0
+    listing = json.loads(capsys.readouterr().out)
+    assert [f["id"] for f in listing["figures"]] == book.figure_ids()
+    assert {r["name"] for r in listing["stored"]} == set(book.stored_runs())
+    assert main(["premises", "--json", "--profile", "smoke"]) == 0
+    rows = json.loads(capsys.readouterr().out)["premises"]
+    assert rows and all({"page", "sentence", "holds", "measured"} <= set(r) for r in rows)

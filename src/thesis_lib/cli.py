@@ -1,5 +1,5 @@
 """Command line: ``python -m thesis_lib {list, reproduce, claims, precompute, execute, store, premises,
-navigation}``.
+navigation}``; every command but ``execute`` takes ``--json`` for output a program can read.
 
 - ``list``: every registered figure id with the notebook that shows it;
 - ``reproduce ID [--profile P] [--out DIR]``: regenerate one figure as PNG (and its data as JSON);
@@ -48,13 +48,15 @@ def _parser() -> argparse.ArgumentParser:
         help="print the library's version and code fingerprint, and the installed environment's, and exit",
     )
     commands = parser.add_subparsers(dest="command", required=True)
-    commands.add_parser("list", help="list every registered figure id and its notebook")
+    listing = commands.add_parser("list", help="list every registered figure id and its notebook")
+    listing.add_argument("--json", action="store_true", help="print JSON instead of text")
     reproduce = commands.add_parser("reproduce", help="regenerate one figure as PNG and JSON")
     reproduce.add_argument("id", help="a figure id, e.g. background/vi-vs-pi (see `list`)")
     reproduce.add_argument(
         "--profile", help=f"one of {', '.join(PROFILES)} (default: $THESIS_PROFILE or book)"
     )
     reproduce.add_argument("--out", default=".", help="output directory (default: current)")
+    reproduce.add_argument("--json", action="store_true", help="print JSON instead of text")
     claims = commands.add_parser("claims", help="print the claims ledger")
     claims.add_argument("--part", help="only this part's claims (e.g. background)")
     claims.add_argument("--profile", help=f"one of {', '.join(PROFILES)}")
@@ -67,6 +69,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     precompute.add_argument("--part", help="only this part (e.g. pvf)")
     precompute.add_argument("--profile", help=f"one of {', '.join(PROFILES)}")
+    precompute.add_argument("--json", action="store_true", help="print JSON instead of text")
     execute = commands.add_parser("execute", help="run one notebook page; write it as .ipynb with outputs")
     execute.add_argument("notebook", help="a page, e.g. notebooks/pvf/goal_transfer.md")
     execute.add_argument("--out", default="_build/executed", help="output folder (default _build/executed)")
@@ -77,6 +80,7 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="repeat only the run's cheap check; accept the code as it is now if the piece is unchanged",
     )
+    store.add_argument("--json", action="store_true", help="print JSON instead of text")
     premises = commands.add_parser(
         "premises", help="the facts behind the pages' interpreting sentences, on their recorded measurements"
     )
@@ -88,6 +92,7 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="keep the book profile's measurements for the test suite (after make book)",
     )
+    premises.add_argument("--json", action="store_true", help="print JSON instead of text")
     navigation = commands.add_parser("navigation", help="Part II: evaluate a trained agent")
     actions = navigation.add_subparsers(dest="action", required=True)
     evaluate = actions.add_parser("evaluate", help="an agent's outcome rates on fixed episodes of a suite")
@@ -137,19 +142,51 @@ def _rates_table(result: dict) -> str:
     return "\n".join(lines)
 
 
+def _say(payload: dict, text: str, as_json: bool) -> None:
+    """Print ``payload`` as JSON, or ``text``."""
+    print(json.dumps(payload, indent=1) if as_json else text)
+
+
+def _list(as_json: bool) -> None:
+    figures = [
+        {"id": id, "notebook": book.declared(id).notebook, "title": book.declared(id).title}
+        for id in book.figure_ids()
+    ]
+    stored = [{"name": name, "part": part} for name, (part, _) in sorted(book.stored_runs().items())]
+    if as_json:
+        print(json.dumps({"figures": figures, "stored": stored}, indent=1))
+        return
+    width = max(len(f["id"]) for f in figures)
+    for f in figures:
+        print(f"{f['id'].ljust(width)}  {f['notebook']}  {f['title']}")
+    for run in stored:
+        print(
+            f"{('stored: ' + run['name']).ljust(width)}  {run['part']}  (`store {run['name']}` recomputes it)"
+        )
+
+
+def _premises(args: argparse.Namespace) -> None:
+    if args.save:
+        written = prose.save_record()
+        _say({"file": str(written)}, f"wrote {written}", args.json)
+        return
+    rows = [
+        {"page": p.page, "sentence": p.sentence, "holds": holds, "measured": list(p.names)}
+        for p, holds in prose.report(args.profile)
+    ]
+    state = {None: "not run", True: "holds", False: "FALSE"}
+    text = "\n".join(f"{state[r['holds']]:<8} {r['page']}: {r['sentence']}" for r in rows)
+    _say({"premises": rows}, text, args.json)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "list":
-            width = max(len(i) for i in book.figure_ids())
-            for id in book.figure_ids():
-                spec = book.declared(id)
-                print(f"{id.ljust(width)}  {spec.notebook}  {spec.title}")
-            for name, (part, _) in sorted(book.stored_runs().items()):
-                print(f"{('stored: ' + name).ljust(width)}  {part}  (`store {name}` recomputes it)")
+            _list(args.json)
         elif args.command == "reproduce":
             png, data = book.reproduce(args.id, profile=args.profile, out_dir=args.out)
-            print(f"wrote {png}\nwrote {data}")
+            _say({"png": str(png), "data": str(data)}, f"wrote {png}\nwrote {data}", args.json)
         elif args.command == "navigation":
             result = book.navigation_evaluate(
                 args.agent,
@@ -161,19 +198,18 @@ def main(argv: list[str] | None = None) -> int:
             )
             print(json.dumps(result, indent=1) if args.json else _rates_table(result))
         elif args.command == "premises":
-            if args.save:
-                print(f"wrote {prose.save_record()}")
-            else:
-                for p, holds in prose.report(args.profile):
-                    state = "not run" if holds is None else "holds" if holds else "FALSE"
-                    print(f"{state:<8} {p.page}: {p.sentence}")
+            _premises(args)
         elif args.command == "store":
-            print(f"wrote {book.store(args.name, revalidate=args.revalidate)}")
+            written = book.store(args.name, revalidate=args.revalidate)
+            _say({"name": args.name, "file": str(written)}, f"wrote {written}", args.json)
         elif args.command == "execute":
             print(f"wrote {book.execute_notebook(args.notebook, out_root=args.out)}")
         elif args.command == "precompute":
-            for part, computed in book.precompute(args.part, profile=args.profile).items():
-                print(f"{part}: {computed} runs computed, the rest read from the cache")
+            computed = book.precompute(args.part, profile=args.profile)
+            text = "\n".join(
+                f"{part}: {n} runs computed, the rest read from the cache" for part, n in computed.items()
+            )
+            _say({"computed": computed}, text, args.json)
         elif args.summary:
             summary = book.summary([args.part] if args.part else None, profile=args.profile)
             print(summary.to_json() if args.json else summary.to_text())
