@@ -89,3 +89,16 @@ def test_a_premise_fails_the_build_only_under_the_profiles_the_prose_describes(t
         premise("FQI levels off", True)
     with pytest.raises(TypeError, match="must be a number"):
         premise("FQI levels off", lambda m: True, run=object())
+
+
+#: A reference a reader cannot follow: the project's specification, or its issues.
+UNFOLLOWABLE = re.compile(r"\bspec\b|\bspec's\b|\bspecification|\bissue \d+", re.I)
+
+
+@pytest.mark.parametrize(
+    "page",
+    sorted(p.relative_to(ROOT).as_posix() for d in ("notebooks", "book") for p in (ROOT / d).rglob("*.md")),
+)
+def test_no_page_cites_a_document_outside_the_book(page):
+    text = (ROOT / page).read_text().replace("kernelspec", "")
+    assert not UNFOLLOWABLE.findall(text), f"{page} cites the project's specification or issues"

@@ -250,7 +250,8 @@ def test_every_part_i_claim_declares_a_tolerance_with_its_numbers():
     )
     assert f"at least {ledger.ALMOST_ALL} of the 9" in tol["C16"] and f"< {ledger.C24_SINE:g}" in tol["C24"]
     for cid in ledger.TOLERANCES:
-        assert "choice" in tol[cid] or "spec" in tol[cid], cid  # every threshold says where it comes from
+        # every threshold says where it comes from; an ordering has none (the interval against 0)
+        assert "choice" in tol[cid] or ledger._ORDER in tol[cid], cid
 
 
 # --- Background (thesis 002 ch. 2) --------------------------------------------------------------------

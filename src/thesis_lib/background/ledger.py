@@ -41,8 +41,8 @@ def _sci(x: float) -> str:
 #: Each claim's tolerance: what counts as agreement, and where the numbers come from.
 TOLERANCES: dict[str, str] = {
     "background/C9": (
-        f"largest of the three gaps ≤ {_sci(C9_TOLERANCE)}: the Part III spec's threshold (sec. 7), used "
-        "for all three"
+        f"largest of the three gaps ≤ {_sci(C9_TOLERANCE)}: a choice of this book's Part III "
+        "(its 'to 1e-8'), used for all three"
     ),
     "background/contraction": (
         f"ratio ≤ γ + {_sci(CONTRACTION_SLACK)}: γ is the theorem's bound (footnote 2), the slack for "

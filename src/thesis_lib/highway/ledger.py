@@ -196,9 +196,9 @@ _FIXED_KERNELS = " and ".join(f for f, fixed in CONVERGENT.items() if fixed)
 #: above, so that the ledger's words and its predicates cannot disagree. (C9-C11 are Part I's rows.)
 TOLERANCES: dict[str, str] = {
     "C1": f"FQI (batch R, best iterate, held-out runs) more than {C1_MARGIN_MPH:g} mph above do-nothing (the "
-    "spec's pass criterion, sec. 7, REC: a choice) and above the random policy: each by the t interval over "
-    f"training seeds of the per-seed gap (the fixed policies' own run-to-run noise left out); underpowered "
-    f"on fewer than {MIN_SEEDS} seeds",
+    "reconstruction's pass criterion, REC: a choice) and above the random policy: each by the t interval "
+    "over training seeds of the per-seed gap (the fixed policies' own run-to-run noise left out); "
+    f"underpowered on fewer than {MIN_SEEDS} seeds",
     "C2": "FQI's mean above DQN's at each batch size, by the Welch-Hsu interval of the difference over "
     "training seeds: wholly above 0 confirms, wholly below refutes, a straddle is inconclusive; every size "
     f"must confirm; underpowered on fewer than {MIN_SEEDS} seeds a side",
@@ -207,8 +207,8 @@ TOLERANCES: dict[str, str] = {
     "C4": "E's mean above R's at the best iterate (held-out runs) and at the last, by the t interval over "
     "training seeds of the per-seed difference (E and R share their seeds): at both confirmed, at one "
     f"partly; underpowered on fewer than {MIN_SEEDS} seeds",
-    "C5": f"E's mean reward above R's and two-sample KS p < {C5_ALPHA:g}: the spec's test (sec. 7), a "
-    "conventional significance level (a choice)",
+    "C5": f"E's mean reward above R's and two-sample KS p < {C5_ALPHA:g}: the reconstruction's test, "
+    "at a conventional significance level (a choice)",
     "C6": "every iterate within B_r/(1-gamma) and the (1-gamma^n) bounds, up to a relative slack of "
     f"{BOUND_TOLERANCE:g} for float64 rounding (a choice); extra-trees and every tree family",
     "C7": f"{_FIXED_KERNELS}: each sup-norm change at most gamma times the previous, plus {C7_NOISE:g} "
@@ -220,10 +220,10 @@ TOLERANCES: dict[str, str] = {
     f'("diverges") and averager |V| < {C8_CONVERGED:g} ("converges"), both a choice',
     "C12": f"max |row sum - 1| <= {C12_SUM:g} and max |K y - prediction| <= {C12_PREDICTION:g} mph: "
     "float64 noise floors (measured)",
-    "C13": "none: the thesis's X and Y are missing from the source (spec sec. 0 and 7) and the direction "
+    "C13": "none: the thesis's X and Y are missing from the source and the direction "
     "of the comparison is unknown, so there is nothing to compare with",
     "C14": f"within {C14_WITHIN:g} mph of each published median ({C14_NOOP:g} / {C14_DECELERATE:g} mph, "
-    "EXT): the spec's choice (sec. 3.4); accelerate identical to do-nothing, run by run (exact)",
+    "EXT): a choice; accelerate identical to do-nothing, run by run (exact)",
     "C15": f"DT-DQN within {C15_BAND[0]:g}-{C15_BAND[1]:g} mph, a choice reading the README's \"about "
     f'66-67 mph", else partly; no policy above the {C15_CEILING:g} mph ceiling (EXT), no margin',
     "C16": f"rewards equal up to {C16_GAP:g} (float64 noise, a choice) and greedy actions identical "
@@ -466,7 +466,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             tolerance=TOLERANCES["C14"],
             statement="The simulator reproduces the game: do-nothing median about 51.6 mph, "
             f"always-decelerate about 44.5 (both within {C14_WITHIN:g}), accelerate = do-nothing",
-            source="DeepTraffic (EXT), spec sec. 3.2",
+            source="DeepTraffic (EXT): the game's published scores",
             thesis_value=f"{C14_NOOP:g} / {C14_DECELERATE:g} mph (EXT)",
             measured=(
                 float(np.median(noop)),
@@ -495,7 +495,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             tolerance=TOLERANCES["C16"],
             statement="The game's reward is 0.075 mph - 3, and FQI's greedy policies trained on it "
             "and on mph coincide (same seeds)",
-            source="DeepTraffic (EXT), spec sec. 3.2",
+            source="DeepTraffic (EXT): the game's reward",
             measured=identity,
             predicate=c16_verdict,
             fmt=lambda m: (

@@ -125,7 +125,7 @@ NO_MARGIN = "no margin: any difference in the claimed direction counts (a choice
 C1_TOTALS = (1_386_798, 1_492_369)
 C1_TOLERANCE = (
     f"exact: the totals must equal {C1_TOTALS[0]:,} / {C1_TOTALS[1]:,} (integer counts, so no margin; the "
-    "spec's count, the thesis's table being missing), and every thesis-literal run's last critic loss must "
+    "book's count, the thesis's table being missing), and every thesis-literal run's last critic loss must "
     "be finite"
 )
 
@@ -659,7 +659,7 @@ def _sci(x: float) -> str:
 def c12_tolerance(m: dict) -> str:
     """C12's tolerance, with the parity target and control period of the measurement ``m``."""
     return (
-        f"max |torch - ONNX| < {_sci(m['parity_target'])} (the spec's target) or <= {C12_FLOOR_MULTIPLE} x "
+        f"max |torch - ONNX| < {_sci(m['parity_target'])} (a choice) or <= {C12_FLOOR_MULTIPLE} x "
         "the float32 rounding of the torch actor itself (a noise floor measured in the book); fp16 changes "
         f"the E0 success by <= {C12_FP16_CHANGE * 100:.0f} points (a choice); every engine's p99 latency <= "
         f"{C12_LATENCY_SHARE:.0%} of the {m['control_period_ms']:.0f} ms control period (a choice for "
@@ -848,7 +848,7 @@ def claims(profile: str | None = None) -> list[ClaimRecord]:
             id="C1",
             statement="The actor and critic of Figs 5.3-5.4 (5 x 512 laser blocks, 512 + 100 branches, "
             "BN + ReLU, concatenation, sigmoid/tanh heads) form a trainable DDPG agent; Keras-style totals "
-            f"{C1_TOTALS[0]:,} / {C1_TOTALS[1]:,} under the spec's reading",
+            f"{C1_TOTALS[0]:,} / {C1_TOTALS[1]:,} under the book's reading",
             source="thesis 001 sec. 5.2.4-5.2.5",
             thesis_value=MISSING,
             measured=(counts, finite),

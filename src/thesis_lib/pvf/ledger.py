@@ -76,7 +76,7 @@ _MAX_ITER = max(e.lspi.max_iter for e in EXPERIMENTS.values())
 
 _SHARE = (
     f"{CONVERGED_SHARE:.0%} (the share of seeds converging within {_MAX_ITER} LSPI iterations, by its 95% "
-    "Wilson interval over seeds; a choice; the thesis's iteration counts are not compared, spec sec. 7 note)"
+    "Wilson interval over seeds; a choice; the thesis's iteration counts are not compared)"
 )
 _CONVERGES = f"'converges' = wholly above {_SHARE}"
 _STUCK = f"'no convergence' = wholly below {_SHARE}"
@@ -88,7 +88,7 @@ _POOR_RULE = f"the 95% t interval over seeds of final/optimum wholly below {POOR
 _POOR = f"'poor' = {_POOR_RULE}"
 _ORDER = (
     "orderings by the 95% Welch-Hsu interval over seeds of the difference of means: wholly on the claimed "
-    "side of 0 holds, wholly on the other fails, else inconclusive (spec sec. 7: check the ordering); every "
+    "side of 0 holds, wholly on the other fails, else inconclusive; every "
     "part underpowered on fewer than 5 seeds"
 )
 
@@ -101,8 +101,8 @@ _LINEAR = "a choice for an identity of linear algebra, orders of magnitude above
 CODE_CHECKS = ("C22", "C23", "C25")
 TOLERANCES: dict[str, str] = {
     "C1": (
-        f"±{C1_TOLERANCE:g} on the largest gap (five goals and the block's two ends): the spec's choice "
-        f"(sec. 7) for a metric the thesis does not define; the thesis prints three decimals "
+        f"±{C1_TOLERANCE:g} on the largest gap (five goals and the block's two ends): a choice "
+        f"for a metric the thesis does not define; the thesis prints three decimals "
         f"(±{PRINTED_PRECISION:g})"
     ),
     "C2": (
