@@ -26,7 +26,7 @@ EXPERIMENTS = {
     "background": {"experiments"},
     "pvf": {"experiments", "ablation", "scaling"},
     "navigation": {"world", "experiments", "ablation", "discrete", "deployment", "ladder", "agents"},
-    "highway": {"experiments", "cross_check", "scale", "clones"},
+    "highway": {"experiments", "cross_check", "scale", "clones", "reference"},
 }
 #: Imports inside a function, each with its reason; any other one fails the test.
 DEFERRED = {

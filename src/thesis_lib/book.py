@@ -288,6 +288,13 @@ def navigation_evaluate(agent: str, **options) -> dict:
     return importlib.import_module("thesis_lib.navigation.agents").evaluate_agent(agent, **options)
 
 
+def highway_reference(profile: str | None = None) -> dict:
+    """Part III: the reference driver, its thresholds chosen on selection runs and scored on the
+    evaluation and held-out runs (:func:`thesis_lib.highway.reference.reference_driver`)."""
+    reference = importlib.import_module("thesis_lib.highway.reference")
+    return reference.summary(reference.reference_driver(profile))
+
+
 def store(name: str, *, revalidate: bool = False) -> Path:
     """Recompute the stored run ``name`` with the library as it is, and write its JSON file; with
     ``revalidate``, repeat only its cheap check and record that today's code gives the same piece

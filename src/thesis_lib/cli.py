@@ -1,5 +1,5 @@
 """Command line: ``python -m thesis_lib {list, reproduce, claims, precompute, execute, store, premises,
-navigation}``; every command but ``execute`` takes ``--json`` for output a program can read.
+highway, navigation}``; every command but ``execute`` takes ``--json`` for output a program can read.
 
 - ``list``: every registered figure id with the notebook that shows it;
 - ``reproduce ID [--profile P] [--out DIR]``: regenerate one figure as PNG (and its data as JSON);
@@ -15,6 +15,9 @@ navigation}``; every command but ``execute`` takes ``--json`` for output a progr
 - ``premises [--profile P] [--save]``: whether the fact behind each interpreting sentence of the pages
   (:func:`thesis_lib.core.prose.premise`) holds on the measurements its page last recorded under the
   profile; ``--save`` keeps the book profile's for the test suite (:data:`thesis_lib.core.prose.RECORD`);
+- ``highway reference [--profile P] [--json]``: Part III's reference driver
+  (:mod:`thesis_lib.highway.reference`), its thresholds chosen on selection runs and scored on the
+  evaluation and held-out runs;
 - ``navigation evaluate --agent A --sensor S --suite E --episodes N --seed S [--profile P] [--json]``:
   a Part II agent's goal, collision and time-out rates on fixed episodes of a suite, with 95%
   intervals (:mod:`thesis_lib.navigation.agents`; the agent is trained as the book trains it, or read
@@ -93,6 +96,13 @@ def _parser() -> argparse.ArgumentParser:
         help="keep the book profile's measurements for the test suite (after make book)",
     )
     premises.add_argument("--json", action="store_true", help="print JSON instead of text")
+    highway = commands.add_parser("highway", help="Part III: the reference driver")
+    drivers = highway.add_subparsers(dest="action", required=True)
+    reference = drivers.add_parser(
+        "reference", help="the rule-based driver: thresholds chosen on selection runs, scored on others"
+    )
+    reference.add_argument("--profile", choices=PROFILES, help="default: $THESIS_PROFILE or book")
+    reference.add_argument("--json", action="store_true", help="print JSON instead of text")
     navigation = commands.add_parser("navigation", help="Part II: evaluate a trained agent")
     actions = navigation.add_subparsers(dest="action", required=True)
     evaluate = actions.add_parser("evaluate", help="an agent's outcome rates on fixed episodes of a suite")
@@ -138,6 +148,22 @@ def _rates_table(result: dict) -> str:
         lines.append(
             f"  {outcome:<9} {r['rate']:6.1%}   95% interval {r['low']:.1%} to {r['high']:.1%} "
             f"({r['method']})" + (f"; per seed {seeds}" if len(r["per_seed"]) > 1 else "")
+        )
+    return "\n".join(lines)
+
+
+def _reference_text(result: dict) -> str:
+    rule, selection = result["rule"], result["selection"]
+    lines = [
+        f"reference driver: a car slower than {rule['block_mph']:g} mph within {rule['horizon']} patches "
+        f"blocks the lane; rear gap {rule['rear_gap']} (chosen among {selection['candidates']} on "
+        f"{selection['runs']} selection runs)"
+    ]
+    for name, label in (("evaluation", "evaluation runs"), ("heldout", "held-out runs")):
+        score = result[name]
+        head = f"  {label + ':':<17}"
+        lines.append(
+            f"{head} median {score['median']:.2f} mph, mean {score['mean']:.2f} over {score['runs']}"
         )
     return "\n".join(lines)
 
@@ -197,6 +223,10 @@ def main(argv: list[str] | None = None) -> int:
                 profile=args.profile,
             )
             print(json.dumps(result, indent=1) if args.json else _rates_table(result))
+        elif args.command == "highway":
+            result = book.highway_reference(args.profile)
+            text = _reference_text(result)
+            _say(result, text, args.json)
         elif args.command == "premises":
             _premises(args)
         elif args.command == "store":
