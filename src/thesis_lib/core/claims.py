@@ -412,7 +412,7 @@ class Summary:
                     esc(", ".join(s.rows) or "figures only"),
                     esc(f"{s.minutes:.0f} min on {s.machine}"),
                     f"<code>{esc(s.command)}</code>",
-                    esc(s.check),
+                    f"<details><summary>its check</summary>{esc(s.check)}</details>" if s.check else "",
                 )
             )
             + "</tr>"
