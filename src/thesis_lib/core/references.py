@@ -104,7 +104,7 @@ class StoredSpec:
         used = [
             m
             for m in sources.closure(self.module or self.compute.__module__)
-            if m != __name__ and not is_presentation(_relative(m))
+            if m not in BOOKKEEPING and not is_presentation(_relative(m))
         ]
         return sources.fingerprints(used)
 
@@ -112,6 +112,10 @@ class StoredSpec:
 def _relative(module: str) -> str:
     return sources.modules()[module].relative_to(sources.PACKAGE).as_posix()
 
+
+#: Modules a stored run imports that only record it (this one, and the provenance it writes): they
+#: cannot change its data, so they are not part of the code it stands for.
+BOOKKEEPING = frozenset({__name__, "thesis_lib.core.provenance"})
 
 STORED: dict[str, StoredSpec] = {}
 
