@@ -13,23 +13,27 @@ from conftest import ROOT
 from thesis_lib.core import prose
 
 PREMISES = prose.page_premises(ROOT)
-RECORD = json.loads(prose.RECORD.read_text())
+RECORD, PENDING = prose.load_record()
 
 
 def test_the_pages_state_their_premises_and_the_record_is_theirs():
     assert len(PREMISES) >= 25  # every interpreting sentence of the book has its premise
     sentences = {p.sentence for p in PREMISES}
-    stale = sorted(set(RECORD) - sentences)
+    stale = sorted((set(RECORD) | set(PENDING)) - sentences)
     assert not stale, f"recorded premises no page states any more (save the record again): {stale}"
-    missing = [f"{p.page}: {p.sentence!r}" for p in PREMISES if p.sentence not in RECORD]
+    assert not set(RECORD) & set(PENDING), "a premise is both recorded and pending"
+    missing = [f"{p.page}: {p.sentence!r}" for p in PREMISES if p.sentence not in RECORD | PENDING]
     assert not missing, (
         "premises with no book-profile measurement in tests/data/premises-book.json: build the book "
         f"(make book), then python -m thesis_lib premises --save: {missing}"
     )
+    assert len(RECORD) >= len(PREMISES) / 2, "most premises must be judged on a record, not pending"
 
 
 @pytest.mark.parametrize("page_premise", PREMISES, ids=lambda p: f"{Path(p.page).stem}: {p.sentence[:40]}")
 def test_each_premise_holds_on_its_recorded_book_measurements(page_premise):
+    if page_premise.sentence in PENDING:
+        pytest.skip(f"no book-profile measurement recorded yet: {PENDING[page_premise.sentence]}")
     entry = RECORD.get(page_premise.sentence)
     if entry is None:
         pytest.fail(f"not recorded: {page_premise.sentence!r} (see the test above)")
@@ -82,11 +86,17 @@ def test_the_record_is_saved_only_when_every_premise_holds_on_it(tmp_path, monke
     write_page(tmp_path, 'premise("FQI levels off", lambda m: m["rise"] < 0.5, rise=0.1)\n')
     with pytest.raises(ValueError, match="build the book first"):
         prose.save_record(tmp_path, tmp_path / "record.json")
+    pending = prose.save_record(tmp_path, tmp_path / "record.json", pending="its page did not run")
+    assert prose.load_record(pending) == (
+        {},
+        {"FQI levels off": "notebooks/part/page.md: its page did not run"},
+    )
     prose.premise("FQI levels off", lambda m: m["rise"] < 0.5, rise=0.1, profile="book")
     saved = prose.save_record(tmp_path, tmp_path / "record.json")
-    assert json.loads(saved.read_text()) == {
-        "FQI levels off": {"page": "notebooks/part/page.md", "measured": {"rise": 0.1}}
-    }
+    assert prose.load_record(saved) == (
+        {"FQI levels off": {"page": "notebooks/part/page.md", "measured": {"rise": 0.1}}},
+        {},
+    )
     prose.premise("FQI levels off", lambda m: True, rise=0.9, profile="smoke")  # another profile's
     prose.record_path("FQI levels off", "book").write_text(json.dumps({"measured": {"rise": 0.9}}))
     with pytest.raises(ValueError, match="false on their record"):

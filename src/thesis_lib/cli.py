@@ -95,6 +95,11 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="keep the book profile's measurements for the test suite (after make book)",
     )
+    premises.add_argument(
+        "--pending",
+        metavar="REASON",
+        help="with --save: list the premises with no book measurement as pending, for this reason",
+    )
     premises.add_argument("--json", action="store_true", help="print JSON instead of text")
     highway = commands.add_parser("highway", help="Part III: the reference driver")
     drivers = highway.add_subparsers(dest="action", required=True)
@@ -193,7 +198,7 @@ def _list(as_json: bool) -> None:
 
 def _premises(args: argparse.Namespace) -> None:
     if args.save:
-        written = prose.save_record()
+        written = prose.save_record(pending=args.pending)
         _say({"file": str(written)}, f"wrote {written}", args.json)
         return
     rows = [

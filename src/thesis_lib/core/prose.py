@@ -202,26 +202,35 @@ def report(profile: str | None = None, root: Path | None = None) -> list[tuple[P
     return rows
 
 
-def save_record(root: Path | None = None, path: Path = RECORD) -> Path:
+def save_record(root: Path | None = None, path: Path = RECORD, *, pending: str | None = None) -> Path:
     """Write the book profile's recorded measurements of every page premise to ``path`` (the test
-    suite's :data:`RECORD`). Raises ``ValueError`` where a premise has no measurement recorded (run the
-    book first: ``make book``) or fails on its own."""
-    entries, missing, failing = {}, [], []
+    suite's :data:`RECORD`): ``{"premises": {sentence: {"page", "measured"}}, "pending": {sentence:
+    reason}}``.
+
+    Raises ``ValueError`` where a premise is false on its record, and where one has no measurement
+    recorded (build the book first: ``make book``), unless ``pending`` gives the reason: those are then
+    listed as pending, and the test suite reports them as skipped until a later record has them.
+    """
+    entries, waiting, missing, failing = {}, {}, [], []
     for p, holds in report("book", root):
         if holds is None:
             missing.append(f"{p.page}: {p.sentence!r}")
+            waiting[p.sentence] = f"{p.page}: {pending}"
         elif not holds:
             failing.append(f"{p.page}: {p.sentence!r}")
         else:
             entries[p.sentence] = {"page": p.page, "measured": recorded(p.sentence, "book")}
-    if missing or failing:
-        raise ValueError(
-            "cannot save the premises' record: "
-            + "; ".join(
-                [f"not recorded under the book profile (build the book first): {missing}"] * bool(missing)
-                + [f"false on their record: {failing}"] * bool(failing)
-            )
-        )
+    problems = [f"false on their record: {failing}"] * bool(failing)
+    if missing and pending is None:
+        problems.append(f"not recorded under the book profile (build the book first): {missing}")
+    if problems:
+        raise ValueError("cannot save the premises' record: " + "; ".join(problems))
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(entries, indent=1, sort_keys=True) + "\n")
+    path.write_text(json.dumps({"premises": entries, "pending": waiting}, indent=1, sort_keys=True) + "\n")
     return path
+
+
+def load_record(path: Path = RECORD) -> tuple[dict[str, dict], dict[str, str]]:
+    """The record :func:`save_record` wrote: the recorded premises, and the pending ones with their reason."""
+    record = json.loads(path.read_text())
+    return record["premises"], record["pending"]
