@@ -39,3 +39,15 @@ def test_a_log_gets_a_line_at_the_start_and_the_end_with_the_time_left_between(c
     assert len(capsys.readouterr().err.splitlines()) == 3
     assert list(progress.progress([1, 2], desc="quiet", total=2)) == [1, 2]  # the tests run with progress off
     assert capsys.readouterr().err == ""
+
+
+def test_a_page_silences_the_progress_of_the_workers_it_starts():
+    import subprocess
+
+    code = (
+        "import os, sys, types; sys.modules['ipykernel'] = types.ModuleType('ipykernel'); "
+        "os.environ.pop('THESIS_PROGRESS', None); from thesis_lib.core import progress; "
+        "print(os.environ.get('THESIS_PROGRESS'), progress.mode())"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["0", "off"]  # and a worker inherits THESIS_PROGRESS=0

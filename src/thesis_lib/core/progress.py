@@ -6,7 +6,7 @@ terminal gets tqdm's bar; a standard error that is not a terminal (``make book >
 ``nohup``, a cluster job) gets one line when a loop starts and one at most every
 :data:`LINE_EVERY_S` seconds after (one per item for a loop of at most :data:`EACH_UP_TO` items,
 such as a list of jobs), with the count, the elapsed time and an estimate of the time left;
-``CI`` set, or a Jupyter kernel (a page being built), gets nothing.
+``CI`` set, or a Jupyter kernel (a page being built) and the workers it starts, get nothing.
 """
 
 from __future__ import annotations
@@ -20,6 +20,12 @@ from typing import TypeVar
 from tqdm.std import tqdm
 
 T = TypeVar("T")
+
+# A page being executed (a Jupyter kernel) shows no progress, nor do the worker processes it starts: a
+# job that runs a sweep of its own inside a worker would otherwise write its lines to the worker's
+# standard error, which the kernel captures into the page.
+if "ipykernel" in sys.modules:
+    os.environ.setdefault("THESIS_PROGRESS", "0")
 
 #: Seconds between two progress lines in a log.
 LINE_EVERY_S = 60.0
