@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from thesis_lib.core.profiles import current_profile
+from thesis_lib.core.provenance import CHECKOUT
 from thesis_lib.core.runner import cache_dir
 
 #: The profiles whose runs the book's interpretive sentences describe. The ``smoke`` profile only
@@ -36,7 +37,7 @@ from thesis_lib.core.runner import cache_dir
 DESCRIBED_PROFILES = ("book", "thesis")
 
 #: The book profile's recorded measurements, kept in the repository for the test suite.
-RECORD = Path(__file__).resolve().parents[3] / "tests" / "data" / "premises-book.json"  # the checkout's
+RECORD = CHECKOUT / "tests" / "data" / "premises-book.json"
 
 
 def plain(value: Any) -> Any:
@@ -186,17 +187,12 @@ def _page_premise(page: str, call: ast.Call) -> PagePremise:
     return PagePremise(page, call.args[0].value, ast.unparse(test), names)
 
 
-def project_root() -> Path:
-    """The checkout whose ``notebooks/`` the premises are read from (an editable install's)."""
-    return Path(__file__).resolve().parents[3]
-
-
 def report(profile: str | None = None, root: Path | None = None) -> list[tuple[PagePremise, bool | None]]:
     """Every page premise with whether its test holds on the measurements last recorded under
     ``profile`` (None where none is recorded: the page has not run under it on this machine)."""
     profile = current_profile(profile)
     rows = []
-    for p in page_premises(root or project_root()):
+    for p in page_premises(root or CHECKOUT):
         measured = recorded(p.sentence, profile)
         rows.append((p, None if measured is None else p.evaluate(measured)))
     return rows

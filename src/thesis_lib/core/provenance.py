@@ -33,10 +33,14 @@ KEY_PACKAGES = (
 )
 
 
+#: The source checkout that holds this package (an editable install's): src/thesis_lib/core/ -> it.
+CHECKOUT = Path(__file__).resolve().parents[3]
+
+
 def commit() -> str:
     """The checkout's commit, marked where ``src/`` has uncommitted changes; "unknown" outside a git
     checkout (an installed package)."""
-    root = Path(__file__).resolve().parents[3]  # src/thesis_lib/core/provenance.py -> the checkout
+    root = CHECKOUT
     try:
         head = subprocess.run(
             ["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True, check=True
